@@ -1,0 +1,171 @@
+"""The trajectory-tracking task shared by every plant: observations, actions, reward, faults.
+
+Observations (named, paper frame, SI units):
+
+============== ======= =========================================================
+name           shape   meaning
+============== ======= =========================================================
+time           ()      simulation time t, s (the reference is a function of it)
+position       (2,)    x (m, forward) and depth z (m, positive down)
+pitch          ()      theta, rad, positive nose-up
+pitch_rate     ()      q, rad/s
+fin_angles     (4,)    measured angles of fins 1..4, rad
+reference      (2,)    desired x_d and z_d at time t, m
+lateral        ()      free (6-DOF) tasks only: sideways deviation y, m (starboard positive)
+heading        ()      free tasks only: yaw, rad
+roll           ()      free tasks only: roll, rad
+velocity       (2,)    with ``observe_velocities=True`` only: u, w, m/s ((3,) u, v, w when free)
+============== ======= =========================================================
+
+Linear velocities are left out by default: the paper's Assumption 3 (velocity sensor failure).
+
+Actions: ``[thrust (N), fin1, fin2, fin3, fin4 (rad)]`` bounded by Remark 1's limits (the MJCF
+ctrlrange). The reward is ``rewards.tolerance`` of the position error: 1 within 5 cm, 0.1 at one
+hull length.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from typing import Any
+
+import numpy as np
+from dm_control.rl import control
+from dm_control.utils import rewards
+from dm_env import specs
+
+from xauv_mj.disturbances import disturbance_case
+from xauv_mj.params import HullGeometry, VehicleParams
+from xauv_mj.tasks.scenarios import Scenario
+
+_CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
+_REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
+_REWARD_MARGIN = HullGeometry().length  # (Meters) reward falls to 0.1 one hull length further out
+_DEG = math.pi / 180.0
+
+ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
+
+
+def default_trajectory():
+    """The paper's sinusoid x_d = t, z_d = 10 + sin(0.1 t) (Section 4.2)."""
+    from xauv_mj.trajectory import Sinusoid
+
+    return Sinusoid()
+
+
+class TrackingTask(control.Task):
+    """Follow a vertical-plane reference under a scenario's disturbances and stuck fins."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        free: bool = False,
+        observe_velocities: bool = False,
+        trajectory: Any = None,
+        params: VehicleParams = VehicleParams(),
+        random: Any = None,
+    ):
+        if not isinstance(random, np.random.RandomState):
+            random = np.random.RandomState(random)
+        self._random = random
+        self.scenario = scenario
+        self.free = bool(free)
+        self.observe_velocities = bool(observe_velocities)
+        self.trajectory = trajectory if trajectory is not None else default_trajectory()
+        self.params = params
+        self._disturbance = disturbance_case(scenario.disturbance_case)
+        lo = [-params.thrust_max] + [-params.fin_max] * 4
+        hi = [params.thrust_max] + [params.fin_max] * 4
+        self._lo, self._hi = lo, hi
+        self._action_spec = specs.BoundedArray(
+            (5,), np.float64, np.array(lo), np.array(hi), name="\t".join(ACTION_NAMES)
+        )
+        self.last_action = np.zeros(5)
+
+    @property
+    def random(self) -> np.random.RandomState:
+        """Task-specific random state; the only source of randomness."""
+        return self._random
+
+    def action_spec(self, physics):
+        return self._action_spec
+
+    def initial_state(self) -> np.ndarray:
+        """The scenario's start [x, z, theta, u, w, q], perturbed by ``random`` if it asks for it."""
+        state = np.array(self.scenario.initial_state, dtype=float)
+        if self.scenario.randomize_initial_state:
+            state[1] += self._random.uniform(-2.0, 2.0)  # depth, m
+            state[2] += self._random.uniform(-10.0, 10.0) * _DEG  # pitch, rad
+            state[3] = self._random.uniform(0.0, 1.0)  # surge, m/s
+        return state
+
+    def initialize_episode(self, physics) -> None:
+        physics.set_disturbance(self._disturbance)
+        physics.set_stuck_fins(self.scenario.stuck_fin_map)
+        physics.set_planar_state(self.initial_state())
+        self.last_action = np.zeros(5)
+
+    def before_step(self, action, physics) -> None:
+        """Check the action by name and shape, clip it to the ctrlrange, send it to the actuators."""
+        try:
+            a = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
+        if a.shape != (5,):
+            raise ValueError(f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
+        vals = a.tolist()
+        for name, v in zip(ACTION_NAMES, vals):
+            if not math.isfinite(v):
+                raise ValueError(f"action {name} must be finite, got {v!r} in {vals!r}")
+        lo, hi = self._lo, self._hi
+        vals = [min(max(v, lo[i]), hi[i]) for i, v in enumerate(vals)]
+        self.last_action = np.array(vals)
+        physics.set_control(vals[0], vals[1:])
+
+    def reference(self, t: float) -> tuple[float, float]:
+        """Desired (x_d, z_d) at time t, m."""
+        x_d, z_d = self.trajectory.reference(t)
+        return float(x_d), float(z_d)
+
+    def get_observation(self, physics) -> collections.OrderedDict:
+        t = physics.time()
+        x, y, z = physics.position()
+        x_d, z_d = self.reference(t)
+        obs = collections.OrderedDict()
+        obs["time"] = np.array(t)
+        obs["position"] = np.array([x, z])
+        obs["pitch"] = np.array(physics.pitch())
+        obs["pitch_rate"] = np.array(physics.pitch_rate())
+        obs["fin_angles"] = np.array(physics.fin_angles(), dtype=float)
+        obs["reference"] = np.array([x_d, z_d])
+        if self.free:
+            roll, _, yaw = physics.attitude()
+            obs["lateral"] = np.array(y)
+            obs["heading"] = np.array(yaw)
+            obs["roll"] = np.array(roll)
+        if self.observe_velocities:
+            v = physics.body_velocity()
+            obs["velocity"] = np.array([v[0], v[1], v[2]] if self.free else [v[0], v[2]])
+        return obs
+
+    def position_error(self, physics) -> float:
+        """Distance from the reference, m (vertical plane; the free tasks add the lateral deviation)."""
+        x, y, z = physics.position()
+        x_d, z_d = self.reference(physics.time())
+        e2 = (x - x_d) ** 2 + (z - z_d) ** 2
+        if self.free:
+            e2 += y * y
+        return math.sqrt(e2)
+
+    def get_reward(self, physics) -> float:
+        return float(
+            rewards.tolerance(
+                self.position_error(physics),
+                bounds=(0.0, _REWARD_BOUND),
+                margin=_REWARD_MARGIN,
+                sigmoid="gaussian",
+                value_at_margin=0.1,
+            )
+        )

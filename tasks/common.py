@@ -1,0 +1,107 @@
+"""What the three domains share: one factory per paper scenario, registered with TaggedTasks.
+
+A domain supplies ``make_physics(scenario) -> Physics`` and a ``free`` flag; :func:`register_tasks`
+fills its ``SUITE`` with the same task names on every plant, so any scenario runs on any plant.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from dm_control.rl import control
+from dm_control.utils import containers
+
+from xauv_mj.tasks import scenarios
+from xauv_mj.tasks.base import _CONTROL_TIMESTEP, TrackingTask
+from xauv_mj.tasks.scenarios import Scenario
+
+PhysicsFactory = Callable[[Scenario], Any]
+
+# Tags of the named tasks; 'paper' marks those the paper itself ran.
+_TAGS = {
+    "nominal": ("paper", "nominal"),
+    "case1": ("paper", "disturbance"),
+    "case2": ("paper", "disturbance"),
+    "case3": ("paper", "disturbance"),
+    "case4": ("paper", "stuck"),
+    "case5": ("paper", "stuck"),
+    "case6": ("paper", "stuck"),
+    "case7": ("paper", "stuck"),
+    "case8": ("paper", "stuck"),
+    "case8_xi1": ("paper", "stuck"),
+}
+
+
+def make_environment(
+    scenario: Scenario,
+    make_physics: PhysicsFactory,
+    *,
+    free: bool,
+    time_limit: float | None = None,
+    random: Any = None,
+    observe_velocities: bool = False,
+    trajectory: Any = None,
+    environment_kwargs: dict | None = None,
+) -> control.Environment:
+    """A control.Environment for ``scenario`` on the physics ``make_physics`` builds."""
+    environment_kwargs = dict(environment_kwargs or {})
+    if time_limit is None:
+        time_limit = environment_kwargs.pop("time_limit", scenario.time_limit)
+    else:
+        environment_kwargs.pop("time_limit", None)
+    scenario = scenario.with_time_limit(time_limit)
+    environment_kwargs.setdefault("control_timestep", _CONTROL_TIMESTEP)
+    physics = make_physics(scenario)
+    task = TrackingTask(
+        scenario, free=free, observe_velocities=observe_velocities, trajectory=trajectory, random=random
+    )
+    return control.Environment(physics, task, time_limit=scenario.time_limit, **environment_kwargs)
+
+
+def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, *, free: bool) -> None:
+    """Add the paper scenarios, the stuck-angle sweep and the random-start task to ``suite``."""
+
+    def named(sc: Scenario, tags: tuple[str, ...]):
+        def factory(time_limit=None, random=None, observe_velocities=False, trajectory=None, environment_kwargs=None):
+            return make_environment(
+                sc,
+                make_physics,
+                free=free,
+                time_limit=time_limit,
+                random=random,
+                observe_velocities=observe_velocities,
+                trajectory=trajectory,
+                environment_kwargs=environment_kwargs,
+            )
+
+        factory.__name__ = factory.__qualname__ = sc.name
+        factory.__doc__ = sc.description
+        suite.add(*tags)(factory)
+
+    for name, sc in scenarios.SCENARIOS.items():
+        named(sc, _TAGS[name])
+
+    def stuck_sweep(
+        angle_deg=0.0, fin=1, time_limit=None, random=None, observe_velocities=False, trajectory=None,
+        environment_kwargs=None,
+    ):
+        return make_environment(
+            scenarios.stuck_sweep(angle_deg, fin),
+            make_physics,
+            free=free,
+            time_limit=time_limit,
+            random=random,
+            observe_velocities=observe_velocities,
+            trajectory=trajectory,
+            environment_kwargs=environment_kwargs,
+        )
+
+    stuck_sweep.__doc__ = (
+        "Fig. 18: one fin (default fin 1) stuck at angle_deg in [-30, 30] deg, xi = 0.5; "
+        f"the sweep grid is {scenarios.SWEEP_ANGLES_DEG[0]}..{scenarios.SWEEP_ANGLES_DEG[-1]} deg "
+        f"in steps of {scenarios.SWEEP_ANGLES_DEG[1] - scenarios.SWEEP_ANGLES_DEG[0]}"
+    )
+    suite.add("paper", "stuck", "sweep")(stuck_sweep)
+
+    sc_random = scenarios.random_start()
+    named(sc_random, ("random",))

@@ -1,0 +1,25 @@
+"""Domain 'paper': the paper's 3-DOF ODE, eqs. (1)-(4), with the planar domain's specs and observations."""
+
+from __future__ import annotations
+
+from dm_control.utils import containers
+
+from xauv_mj.disturbances import disturbance_case
+from xauv_mj.params import VehicleParams
+from xauv_mj.tasks.common import register_tasks
+from xauv_mj.tasks.paper_plant import PaperPhysics
+from xauv_mj.tasks.scenarios import Scenario
+
+SUITE = containers.TaggedTasks()
+
+
+def make_physics(scenario: Scenario) -> PaperPhysics:
+    """The paper's plant with the scenario's disturbance and ideal fins (stuck ones frozen)."""
+    return PaperPhysics(
+        VehicleParams(),
+        disturbance=disturbance_case(scenario.disturbance_case),
+        stuck_fins=scenario.stuck_fin_map,
+    )
+
+
+register_tasks(SUITE, make_physics, free=False)

@@ -1,0 +1,31 @@
+"""Domain 'planar': the vehicle on MuJoCo with the paper's 3 DOF (surge, heave, pitch)."""
+
+from __future__ import annotations
+
+from dm_control.utils import containers
+
+from xauv_mj.disturbances import disturbance_case
+from xauv_mj.tasks.common import register_tasks
+from xauv_mj.tasks.scenarios import Scenario
+
+SUITE = containers.TaggedTasks()
+CONFIG = "planar"
+
+
+def make_physics(scenario: Scenario, config: str = CONFIG):
+    """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step."""
+    from xauv_mj.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+    from xauv_mj.physics import load_physics
+
+    return load_physics(
+        config,
+        params=VehicleParams(),
+        lateral=LateralParams(),
+        fins=FinGeometry(),
+        actuators=ActuatorParams(),
+        disturbance=disturbance_case(scenario.disturbance_case),
+        stuck_fins=scenario.stuck_fin_map or None,
+    )
+
+
+register_tasks(SUITE, make_physics, free=False)
