@@ -1,0 +1,343 @@
+"""The ``xauv`` command: list the tasks, run one (or the stuck-angle sweep), make the demo.
+
+Exit codes: 0 success; 2 bad input (unknown task, controller or plant, bad option values, an
+output path that cannot be written); 1 a run that failed (diverged, no renderer); 130 interrupted.
+Subcommands are built by the ``_add_*`` functions listed in ``_SUBCOMMANDS``; a module of
+``_PLUGIN_MODULES`` that defines ``add_subcommand(subparsers)`` adds its own (e.g. ``reproduce``).
+"""
+
+from __future__ import annotations
+
+import os
+
+# Rendering needs the GL backend chosen before mujoco or dm_control is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import io  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Sequence  # noqa: E402
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+_PLUGIN_MODULES = ("xauv_mj.reproduce",)
+_CONTROLLERS = ("proposed", "pid", "smc")
+_PLANTS = ("mujoco", "mujoco-6dof", "paper")
+_DEFAULT_OUT = "renders"
+
+
+class UsageError(ValueError):
+    """Bad input on the command line (exit code 2)."""
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
+    return v
+
+
+def _finite_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def _pixels(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of pixels, got {text!r}") from None
+    if not 16 <= v <= 4096:
+        raise argparse.ArgumentTypeError(f"pixels must be in [16, 4096], got {v}")
+    return v
+
+
+def _add_video_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("video")
+    g.add_argument("--width", type=_pixels, default=640, help="frame width in pixels (default 640)")
+    g.add_argument("--height", type=_pixels, default=480, help="frame height in pixels (default 480)")
+    g.add_argument("--fps", type=_positive_float, default=30.0, help="video frames per second (default 30)")
+    g.add_argument("--speedup", type=_positive_float, default=7.5,
+                   help="simulated seconds per video second (default 7.5: 150 s become 20 s)")
+    g.add_argument("--camera", default="track", help="MJCF camera name, or 'side' (default track)")
+
+
+def _video_options(args):
+    from xauv_mj.render import VideoOptions
+
+    return VideoOptions(width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera)
+
+
+# ----------------------------------------------------------------------------------------------
+# list
+
+
+def _add_list(sub) -> None:
+    p = sub.add_parser("list", help="list the tasks and the plants they run on")
+    p.add_argument("--tag", help="only tasks with this tag (paper, nominal, disturbance, stuck, sweep, random)")
+    p.set_defaults(func=_cmd_list)
+
+
+def _cmd_list(args) -> int:
+    from xauv_mj import tasks
+
+    names = list(tasks.TASK_NAMES)
+    if args.tag is not None:
+        if args.tag not in tasks.TAGS:
+            raise UsageError(f"unknown tag {args.tag!r}; expected one of {list(tasks.TAGS)}")
+        tagged = tasks.planar.SUITE.tagged(args.tag)
+        names = [n for n in names if n in tagged]
+    width = max(len(n) for n in names)
+    print(f"{'task':<{width}}  description")
+    for n in names:
+        print(f"{n:<{width}}  {tasks.describe(n)}")
+    print()
+    print("plants:      " + ", ".join(f"{p} ({tasks.PLANTS[p]} domain)" for p in _PLANTS))
+    print("controllers: " + ", ".join(_CONTROLLERS))
+    print(f"stuck_sweep angles (deg): {', '.join(f'{a:g}' for a in tasks.SWEEP_ANGLES_DEG)}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# run
+
+
+def _add_run(sub) -> None:
+    p = sub.add_parser("run", help="run one task and print its steady-state statistics")
+    p.add_argument("task", help="task name (see `xauv list`)")
+    p.add_argument("--controller", default="proposed", help="proposed | pid | smc (default proposed)")
+    p.add_argument("--plant", default="mujoco", help="mujoco | mujoco-6dof | paper (default mujoco)")
+    p.add_argument("--video", action="store_true", help="also render an MP4")
+    p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
+    p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
+    p.add_argument("--duration", type=_positive_float, default=None,
+                   help="simulated seconds (default: the scenario's 150 s)")
+    p.add_argument("--angle", type=_finite_float, default=None,
+                   help="stuck_sweep only: stuck angle in deg; without it the whole sweep runs")
+    p.add_argument("--fin", type=int, default=1, help="stuck_sweep only: the stuck fin 1..4 (default 1)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_video_options(p)
+    p.set_defaults(func=_cmd_run)
+
+
+def _check_choice(kind: str, value: str, choices: Sequence[str]) -> None:
+    if value not in choices:
+        raise UsageError(f"unknown {kind} {value!r}; expected one of {list(choices)}")
+
+
+def _fmt_cm(v: float) -> str:
+    return "n/a" if not math.isfinite(v) else f"{100.0 * v:.2f}"
+
+
+def summary_table(rows: Sequence[dict]) -> str:
+    """A fixed-width table of runs: steady-state AVE, MAX, STDEV (cm), final error, wall time, speed."""
+    head = ("task", "plant", "controller", "AVE cm", "MAX cm", "STDEV cm", "final cm", "wall s", "x real time")
+    body = []
+    for r in rows:
+        body.append((
+            r["task"], r["plant"], r["controller"], _fmt_cm(r["AVE"]), _fmt_cm(r["MAX"]), _fmt_cm(r["STDEV"]),
+            _fmt_cm(r["final"]), f"{r['wall_time']:.2f}", f"{r['real_time_factor']:.0f}",
+        ))
+    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
+    out = io.StringIO()
+    out.write("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip() + "\n")
+    out.write("  ".join("-" * w for w in widths) + "\n")
+    for b in body:
+        out.write("  ".join(c.ljust(w) for c, w in zip(b, widths)).rstrip() + "\n")
+    return out.getvalue()
+
+
+def _row(label: str, plant: str, controller: str, res) -> dict:
+    s = res.statistics
+    return {
+        "task": label, "plant": plant, "controller": controller, "AVE": s["AVE"], "MAX": s["MAX"],
+        "STDEV": s["STDEV"], "final": float(res.log["error"][-1]), "wall_time": res.wall_time,
+        "real_time_factor": res.real_time_factor,
+    }
+
+
+def _cmd_run(args) -> int:
+    from xauv_mj import runner, tasks
+
+    _check_choice("controller", args.controller, _CONTROLLERS)
+    _check_choice("plant", args.plant, _PLANTS)
+    _check_choice("task", args.task, tasks.TASK_NAMES)
+    if args.task != "stuck_sweep" and args.angle is not None:
+        raise UsageError(f"--angle applies to the stuck_sweep task only, not {args.task!r}")
+    if args.fin not in (1, 2, 3, 4):
+        raise UsageError(f"--fin must be 1..4, got {args.fin}")
+    if args.angle is not None and not -30.0 <= args.angle <= 30.0:
+        raise UsageError(f"--angle must be within [-30, 30] deg, got {args.angle:g}")
+    out = runner.ensure_writable_dir(args.out)
+    video = _video_options(args) if args.video else None
+
+    if args.task == "stuck_sweep" and args.angle is None:
+        angles = tasks.SWEEP_ANGLES_DEG
+        jobs = [("stuck_sweep", {"angle_deg": float(a), "fin": args.fin}) for a in angles]
+    elif args.task == "stuck_sweep":
+        jobs = [("stuck_sweep", {"angle_deg": float(args.angle), "fin": args.fin})]
+    else:
+        jobs = [(args.task, {})]
+
+    rows, files, summary = [], [], []
+    for task, kwargs in jobs:
+        label = task if not kwargs else f"{task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
+        res = runner.run(task, args.controller, args.plant, seed=args.seed, time_limit=args.duration,
+                         task_kwargs=kwargs or None, out_dir=out, video=video, progress=not args.no_progress)
+        rows.append(_row(label, args.plant, args.controller, res))
+        files.extend(res.files.values())
+        summary.append({"name": Path(res.files["log"]).stem, "task": task, "controller": args.controller,
+                        "plant": args.plant, "task_kwargs": repr(kwargs), "seed": args.seed,
+                        **{k: res.statistics.get(k, math.nan) for k in ("AVE", "MAX", "STDEV", "AVE_x", "AVE_z",
+                                                                         "samples")},
+                        "wall_time": res.wall_time, "real_time_factor": res.real_time_factor,
+                        "log": res.files["log"]})
+        if len(jobs) > 1:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
+            runner.write_summary(out / f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv",
+                                 summary)
+    print(summary_table(rows), end="")
+    if any(not math.isfinite(r["AVE"]) for r in rows):
+        print(f"(steady-state statistics need t >= {runner.STEADY_STATE_START:g} s; this run was shorter)")
+    for f in files:
+        print(f"wrote {f}")
+    if len(jobs) > 1:
+        print(f"wrote {out / f'stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv'}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# demo
+
+
+def _add_demo(sub) -> None:
+    p = sub.add_parser("demo", help="the nominal paper scenario: an MP4 and a tracking plot in renders/")
+    p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
+    p.add_argument("--plant", default="mujoco", help="mujoco | mujoco-6dof | paper (default mujoco)")
+    p.add_argument("--controller", default="proposed", help="proposed | pid | smc (default proposed)")
+    p.add_argument("--duration", type=_positive_float, default=None, help="simulated seconds (default 150)")
+    p.add_argument("--no-video", action="store_true", help="skip the video (plot only)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_video_options(p)
+    p.set_defaults(func=_cmd_demo)
+
+
+def tracking_plot(log, path: str | os.PathLike, title: str) -> Path:
+    """Desired and actual path in the vertical plane and the position error against time, as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from xauv_mj.runner import atomic_write_bytes
+
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 6))
+    ax0.plot(log["x_d"], log["z_d"], "k--", linewidth=1.0, label="desired")
+    ax0.plot(log["x"], log["z"], color="#d62728", linewidth=1.4, label="vehicle")
+    ax0.invert_yaxis()  # depth grows downward
+    ax0.set_xlabel("x (m)")
+    ax0.set_ylabel("depth z (m)")
+    ax0.legend(loc="best", fontsize=8)
+    ax0.grid(alpha=0.3)
+    ax0.set_title(title)
+    ax1.semilogy(log["t"], [max(e, 1e-5) for e in log["error"]], color="#d62728", linewidth=1.2)
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("position error (m)")
+    ax1.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def _cmd_demo(args) -> int:
+    from xauv_mj import runner
+
+    _check_choice("controller", args.controller, _CONTROLLERS)
+    _check_choice("plant", args.plant, _PLANTS)
+    out = runner.ensure_writable_dir(args.out)
+    video = None if args.no_video else _video_options(args)
+    t0 = time.perf_counter()
+    name = f"demo_nominal_{args.controller}_{args.plant}"
+    res = runner.run("nominal", args.controller, args.plant, time_limit=args.duration, out_dir=out, video=video,
+                     progress=not args.no_progress, name=name)
+    png = tracking_plot(res.log, out / f"{name}_tracking.png",
+                        f"nominal sinusoid, {args.controller} controller, {args.plant} plant")
+    wall = time.perf_counter() - t0
+    print(summary_table([_row("nominal", args.plant, args.controller, res)]), end="")
+    if "video" in res.files:
+        print(f"video:         {res.files['video']}")
+    print(f"tracking plot: {png}")
+    print(f"episode log:   {res.files['log']}")
+    print(f"demo took {wall:.1f} s")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+
+_SUBCOMMANDS = (_add_list, _add_run, _add_demo)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's usage errors: exit 2 with the usage line
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"xauv: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand (plugins included)."""
+    parser = _Parser(prog="xauv", description="X-rudder AUV on MuJoCo: the Xia et al. (2020) controller and tasks.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for add in _SUBCOMMANDS:
+        add(sub)
+    for module in _PLUGIN_MODULES:
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as e:
+            if e.name != module:
+                raise
+            continue
+        add = getattr(mod, "add_subcommand", None)
+        if add is not None:
+            add(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``xauv`` console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    from xauv_mj.errors import DivergenceError
+
+    try:
+        return int(args.func(args) or EXIT_OK)
+    except KeyboardInterrupt:
+        print("xauv: interrupted; finished results are kept", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except DivergenceError as e:
+        print(f"xauv: error: the simulation diverged: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except ValueError as e:
+        print(f"xauv: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except Exception as e:  # noqa: BLE001  a failed run: say what, with a non-zero code
+        print(f"xauv: error: {type(e).__name__}: {e}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
