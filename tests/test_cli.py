@@ -1,0 +1,76 @@
+"""The xauv command: exit codes, messages, files."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from xauv_mj import cli
+from xauv_mj.runner import EpisodeLog
+
+
+def test_list_names_every_task_and_plant(capsys):
+    assert cli.main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("nominal", "case3", "case8_xi1", "stuck_sweep", "random_start", "mujoco-6dof", "paper", "smc"):
+        assert name in out
+    assert cli.main(["list", "--tag", "disturbance"]) == 0
+    out = capsys.readouterr().out
+    assert "case2" in out and "case5" not in out
+
+
+def test_run_prints_the_summary_table_and_writes_the_log(tmp_path, capsys):
+    code = cli.main(["run", "case4", "--plant", "paper", "--controller", "pid", "--duration", "1",
+                     "--out", str(tmp_path), "--no-progress"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "AVE cm" in out and "case4" in out and "pid" in out
+    assert "need t >= 50 s" in out  # a 1 s run has no steady state, and says so
+    log = EpisodeLog.load(tmp_path / "case4_pid_paper.npz")
+    assert log.n_steps == 51 and log.meta["controller"] == "pid"
+
+
+def test_run_the_stuck_sweep_at_one_angle(tmp_path, capsys):
+    code = cli.main(["run", "stuck_sweep", "--angle", "-20", "--plant", "paper", "--duration", "0.5",
+                     "--out", str(tmp_path), "--no-progress"])
+    assert code == 0
+    log = EpisodeLog.load(next(tmp_path.glob("stuck_sweep*.npz")))
+    assert log["fins"][0, 0] == pytest.approx(np.radians(-20.0))
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["run", "case9", "--plant", "paper"], "unknown task 'case9'"),
+    (["run", "nominal", "--plant", "ocean"], "unknown plant 'ocean'"),
+    (["run", "nominal", "--plant", "paper", "--controller", "lqr"], "unknown controller 'lqr'"),
+    (["run", "nominal", "--plant", "paper", "--duration", "-3"], "positive"),
+    (["run", "nominal", "--plant", "paper", "--angle", "10"], "stuck_sweep task only"),
+    (["run", "stuck_sweep", "--plant", "paper", "--angle", "45"], "[-30, 30]"),
+    (["list", "--tag", "fast"], "unknown tag 'fast'"),
+    (["fly"], "invalid choice"),
+])
+def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path):
+    code = cli.main(argv + (["--out", str(tmp_path)] if argv[0] == "run" else []))
+    assert code == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing half-written
+
+
+def test_no_command_exits_2_with_help(capsys):
+    assert cli.main([]) == 2
+    assert "COMMAND" in capsys.readouterr().err
+
+
+def test_unwritable_output_folder_exits_2(tmp_path, capsys):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    code = cli.main(["run", "nominal", "--plant", "paper", "--duration", "0.1", "--out", str(blocker / "x")])
+    assert code == 2
+    assert str(blocker / "x") in capsys.readouterr().err
+
+
+def test_console_script_entry_point_runs(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "xauv_mj.cli", "run", "nominal", "--plant", "paper", "--duration",
+                           "0.2", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "wrote" in proc.stdout
