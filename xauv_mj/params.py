@@ -198,7 +198,11 @@ class HullGeometry:
 class ActuatorParams:
     """Fin servos and propeller of the MuJoCo model. Bandwidths are modelling choices."""
 
-    fin_servo_kp: float = 2.0  # N m/rad, position-servo stiffness
-    fin_servo_kv: float = 0.02  # N m s/rad, its damping
+    # Fin servo: a position servo on each hinge. With the 0.1 kg fin's hinge inertia
+    # m c^2 (1 + 0.12^2) / 12 = 4.72e-5 kg m^2 these give omega_n = sqrt(kp / I) = 30 rad/s (4.8 Hz)
+    # and damping ratio kv / (2 sqrt(kp I)) = 0.99: a 10-90 % step rise of about 0.11 s, similar
+    # to the 0.1 s fin lag of Fossen's remus100, and stable with explicit Euler for dt <= 0.01 s.
+    fin_servo_kp: float = 0.042  # N m/rad, position-servo stiffness (modelling choice)
+    fin_servo_kv: float = 0.0028  # N m s/rad, its damping (modelling choice)
     fin_mass: float = 0.10  # kg per fin (part of VehicleParams.m)
     propeller_gear: float = 1.0  # thrust actuator gear (ctrl is newtons)

@@ -1,0 +1,67 @@
+"""Cost of one physics step: bare mj_step against the full hydrodynamic step, same model.
+
+Run: ``python benchmarks/bench_physics.py``. Prints microseconds per physics step for both
+configurations and the ratio full / bare (issue target: <= 4x). Both runs start from the same
+cruising state with the same controls; the bare run has no hydrodynamics, so it drifts away from
+the cruise, which does not change MuJoCo's cost per step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+
+from xauv_mj.disturbances import case2
+from xauv_mj.physics import CONFIGS, load_physics
+
+_START = [0.0, 10.0, 0.05, 1.5, 0.05, 0.01]  # [x, z, theta, u, w, q], paper frame
+_CONTROL = (3.0, [-0.1, 0.1, -0.1, 0.1])  # thrust N, fins rad
+
+
+def _best_of(fn, repeats: int) -> float:
+    best = float("inf")
+    for _ in range(repeats):
+        best = min(best, fn())
+    return best
+
+
+def bench(config: str, n: int, repeats: int, **kwargs) -> tuple[float, float]:
+    """(bare us/step, full us/step) for ``config``."""
+    physics = load_physics(config, **kwargs)
+    m, d = physics.model.ptr, physics.data.ptr
+
+    def bare() -> float:
+        physics.set_planar_state(_START)
+        physics.set_control(*_CONTROL)
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, n)
+        return (time.perf_counter() - t0) / n * 1e6
+
+    def full() -> float:
+        physics.set_planar_state(_START)
+        physics.set_control(*_CONTROL)
+        t0 = time.perf_counter()
+        physics.step(n)
+        return (time.perf_counter() - t0) / n * 1e6
+
+    return _best_of(bare, repeats), _best_of(full, repeats)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("-n", type=int, default=20000, help="physics steps per timing run")
+    ap.add_argument("--repeats", type=int, default=5, help="timing runs; the fastest is reported")
+    ap.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=CONFIGS)
+    args = ap.parse_args()
+    print(f"mujoco {mujoco.__version__}; {args.n} steps, best of {args.repeats}")
+    print(f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s}")
+    for config in args.configs:
+        for label, kw in (("", {}), (" + case-2 disturbance", {"disturbance": case2})):
+            b, f = bench(config, args.n, args.repeats, **kw)
+            print(f"{config + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f}")
+
+
+if __name__ == "__main__":
+    main()

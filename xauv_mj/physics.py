@@ -1,0 +1,497 @@
+"""The X-rudder AUV on MuJoCo: model building and a dm_control Physics with hydrodynamics per step.
+
+``load_physics("planar" | "free")`` builds one of two mechanical configurations from the single
+vehicle description models/xauv.xml (included by models/scene.xml):
+
+* ``planar``: the free joint replaced by slide x, slide depth (axis down) and hinge pitch (axis
+  starboard) at the CB: the paper's 3 DOF with qpos = (x, depth, theta) in the paper's signs;
+* ``free``: the file's 6-DOF free joint.
+
+Mass properties, fin placement, servo gains, gravity (W / m) and the timestep are set from
+:mod:`xauv_mj.params`. :class:`AUVPhysics` runs single physics steps and applies the loads of
+:mod:`xauv_mj.hydrodynamics` in every one of them, including exact added mass. Read-outs are in the
+paper's frames (x forward, y starboard, z down; pitch positive nose-up).
+
+Default physics timestep: 0.005 s (4 steps per 0.02 s control step). The added-mass solve makes
+MuJoCo's semi-implicit Euler a first-order method for eq. (2); at 0.005 s it reproduces the RK4
+solution of the paper ODE to millimetres over 60 s (tests/test_equivalence.py) and a 150 s
+closed-loop episode costs 30 000 steps. The fin servos (about 30 rad/s) stay well resolved.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+import pathlib
+from typing import Mapping, Sequence
+
+import mujoco
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+from dm_control.mujoco.wrapper import core as dm_core
+from dm_control.rl.control import PhysicsError
+
+from xauv_mj import frames
+from xauv_mj.disturbances import Disturbance, no_disturbance
+from xauv_mj.errors import DivergenceError, check_finite
+from xauv_mj.hydrodynamics import FreeHydrodynamics, PlanarHydrodynamics
+from xauv_mj.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+
+CONFIGS = ("planar", "free")
+DEFAULT_TIMESTEP = 0.005  # (Seconds) see the module docstring
+ACTUATOR_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
+FIN_THICKNESS_RATIO = 0.12  # NACA 0012: thickness / chord
+
+
+def model_dir() -> pathlib.Path:
+    """Directory of the installed MJCF files (models/ in a checkout, xauv_mj/models when installed)."""
+    return pathlib.Path(str(importlib.resources.files("xauv_mj.models")))
+
+
+def scene_path() -> pathlib.Path:
+    """Path of models/scene.xml."""
+    return model_dir() / "scene.xml"
+
+
+def _check_config(config: str) -> str:
+    if config not in CONFIGS:
+        raise ValueError(f"unknown configuration {config!r}; expected one of {CONFIGS}")
+    return config
+
+
+def _check_stuck(stuck_fins: Mapping[int, float] | None, fin_max: float) -> dict[int, float]:
+    if stuck_fins is None:
+        return {}
+    try:
+        items = dict(stuck_fins).items()
+    except (TypeError, ValueError):
+        raise ValueError(f"stuck_fins must map fin number 1..4 to an angle in rad, got {stuck_fins!r}") from None
+    out: dict[int, float] = {}
+    for k, a in items:
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= 4:
+            raise ValueError(f"stuck fin number must be 1..4, got {k!r}")
+        a = float(a)
+        if not math.isfinite(a):
+            raise ValueError(f"stuck angle of fin {k} must be finite, got {a!r}")
+        if abs(a) > fin_max + 1e-12:
+            raise ValueError(f"stuck angle of fin {k} is {a!r} rad, beyond the fin limit {fin_max!r} rad")
+        out[int(k)] = a
+    return out
+
+
+def fin_inertia(fins: FinGeometry, actuators: ActuatorParams) -> tuple[np.ndarray, np.ndarray]:
+    """A fin's centre of mass and principal inertia (kg m^2) in its body frame (x chord, y span).
+
+    A thin NACA 0012 plate of the fin's chord and span; its centre of mass is on the hinge axis
+    at the area centroid r_cp, so hull translation does not torque the hinge.
+    """
+    m = actuators.fin_mass
+    c = fins.chord
+    s = fins.r_tip - fins.r_root
+    t = FIN_THICKNESS_RATIO * c
+    com = np.array([0.0, fins.r_cp - fins.r_root, 0.0])
+    inertia = m / 12.0 * np.array([s * s + t * t, c * c + t * t, c * c + s * s])
+    return com, inertia
+
+
+def _fin_frame(fins: FinGeometry, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fin i's body position, quaternion and rotation matrix in MuJoCo hull axes."""
+    phi = fins.phi[i]
+    pos = np.array([fins.x_hinge, -fins.r_root * math.cos(phi), -fins.r_root * math.sin(phi)])
+    a = phi + math.pi  # rotate the body y axis onto the outward radial P e_r
+    quat = np.array([math.cos(0.5 * a), math.sin(0.5 * a), 0.0, 0.0])
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, quat)
+    return pos, quat, R.reshape(3, 3)
+
+
+def hull_mass_properties(
+    params: VehicleParams, lateral: LateralParams, fins: FinGeometry, actuators: ActuatorParams
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass (kg), centre of mass (MuJoCo hull axes, m) and inertia about it (3x3) of the hull
+    without fins, such that hull plus four fins has Table 1's m, CG and I about the CB."""
+    mf = actuators.fin_mass
+    m_hull = params.m - 4.0 * mf
+    if m_hull <= 0:
+        raise ValueError(f"fin mass {mf!r} kg leaves no hull mass from m = {params.m!r} kg")
+    r_G = np.array(frames.flip((params.x_g, 0.0, params.z_g)))
+    com_f, I_f = fin_inertia(fins, actuators)
+    I_cb = np.diag([lateral.I_xx, params.I_yy, lateral.I_zz])
+    first = params.m * r_G
+    for i in range(4):
+        pos, _, R = _fin_frame(fins, i)
+        r = pos + R @ com_f
+        first = first - mf * r
+        I_cb = I_cb - (R @ np.diag(I_f) @ R.T + mf * (r @ r * np.eye(3) - np.outer(r, r)))
+    c = first / m_hull
+    I_com = I_cb - m_hull * (c @ c * np.eye(3) - np.outer(c, c))
+    if np.min(np.linalg.eigvalsh(I_com)) <= 0:
+        raise ValueError("the fins' inertia exceeds the vehicle's: no physical hull inertia remains")
+    return m_hull, c, I_com
+
+
+def build_spec(
+    config: str = "planar",
+    *,
+    params: VehicleParams = VehicleParams(),
+    lateral: LateralParams = LateralParams(),
+    fins: FinGeometry = FinGeometry(),
+    actuators: ActuatorParams = ActuatorParams(),
+    timestep: float | None = None,
+) -> mujoco.MjSpec:
+    """The MjSpec of models/scene.xml in configuration ``config`` with the parameters applied."""
+    _check_config(config)
+    spec = mujoco.MjSpec.from_file(str(scene_path()))
+    hull = spec.body("hull")
+    if config == "planar":
+        for j in list(hull.joints):
+            spec.delete(j)
+        for name, jtype, axis in (
+            ("x", mujoco.mjtJoint.mjJNT_SLIDE, (1.0, 0.0, 0.0)),
+            ("depth", mujoco.mjtJoint.mjJNT_SLIDE, frames.DEPTH_AXIS_MJ),
+            ("pitch", mujoco.mjtJoint.mjJNT_HINGE, frames.PITCH_AXIS_MJ),
+        ):
+            j = hull.add_joint()
+            j.name = name
+            j.type = jtype
+            j.axis = list(axis)
+            j.pos = [0.0, 0.0, 0.0]
+            j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+    m_hull, c, I_com = hull_mass_properties(params, lateral, fins, actuators)
+    hull.mass = m_hull
+    hull.ipos = c.tolist()
+    hull.fullinertia = [I_com[0, 0], I_com[1, 1], I_com[2, 2], I_com[0, 1], I_com[0, 2], I_com[1, 2]]
+    com_f, I_f = fin_inertia(fins, actuators)
+    rng = [-params.fin_max, params.fin_max]
+    for i in range(4):
+        name = f"fin{i + 1}"
+        pos, quat, _ = _fin_frame(fins, i)
+        body = spec.body(name)
+        body.pos = pos.tolist()
+        body.quat = quat.tolist()
+        body.mass = actuators.fin_mass
+        body.ipos = com_f.tolist()
+        body.inertia = I_f.tolist()
+        body.fullinertia = [math.nan] * 6
+        site = spec.site(name)
+        site.pos = com_f.tolist()
+        joint = spec.joint(name)
+        joint.axis = [0.0, float(fins.sigma[i]), 0.0]
+        joint.range = rng
+        act = spec.actuator(name)
+        act.ctrlrange = rng
+        act.gainprm[0] = actuators.fin_servo_kp
+        act.biasprm[0] = 0.0
+        act.biasprm[1] = -actuators.fin_servo_kp
+        act.biasprm[2] = -actuators.fin_servo_kv
+    thrust = spec.actuator("thrust")
+    thrust.ctrlrange = [-params.thrust_max, params.thrust_max]
+    thrust.gear[0] = actuators.propeller_gear
+    spec.option.gravity = [0.0, 0.0, -params.W / params.m]
+    if timestep is not None:
+        if not (timestep > 0 and math.isfinite(timestep)):
+            raise ValueError(f"timestep must be positive and finite, got {timestep!r}")
+        spec.option.timestep = float(timestep)
+    else:
+        spec.option.timestep = DEFAULT_TIMESTEP
+    return spec
+
+
+def load_physics(
+    config: str = "planar",
+    *,
+    params: VehicleParams = VehicleParams(),
+    lateral: LateralParams = LateralParams(),
+    fins: FinGeometry = FinGeometry(),
+    actuators: ActuatorParams = ActuatorParams(),
+    timestep: float | None = None,
+    disturbance: Disturbance = no_disturbance,
+    stuck_fins: Mapping[int, float] | None = None,
+    ideal_fins: bool = False,
+    paper_coupling: bool = False,
+) -> "AUVPhysics":
+    """Build the vehicle in configuration ``config`` ("planar" or "free") as an :class:`AUVPhysics`.
+
+    Parameters
+    ----------
+    timestep : physics step, s; default :data:`DEFAULT_TIMESTEP`.
+    disturbance : d(t, u, w, q) -> (d_u, d_w, d_q) accelerations of Section 4.3.
+    stuck_fins : {fin number 1..4: angle rad}; a stuck fin is held at its angle whatever the command.
+    ideal_fins : fins follow their (clipped) commands at once instead of through the servos.
+    paper_coupling : cancel the rigid-body couplings m z_g qdot (surge) and m z_g udot (pitch)
+        that eq. (2) omits (erratum 9), so the planar model is eq. (2) exactly. Default False:
+        MuJoCo's physical rigid body.
+    """
+    _check_config(config)
+    stuck = _check_stuck(stuck_fins, params.fin_max)
+    spec = build_spec(config, params=params, lateral=lateral, fins=fins, actuators=actuators, timestep=timestep)
+    model = spec.compile()
+    physics = AUVPhysics.from_model(dm_core.MjModel(model))
+    physics._configure(
+        config,
+        params=params,
+        lateral=lateral,
+        fins=fins,
+        actuators=actuators,
+        disturbance=disturbance,
+        stuck_fins=stuck,
+        ideal_fins=ideal_fins,
+        paper_coupling=paper_coupling,
+    )
+    return physics
+
+
+class AUVPhysics(dm_mujoco.Physics):
+    """dm_control Physics of the AUV whose step() applies eq. (2)'s loads in every physics step."""
+
+    _hydro = None
+
+    def _configure(
+        self,
+        config: str,
+        *,
+        params: VehicleParams,
+        lateral: LateralParams,
+        fins: FinGeometry,
+        actuators: ActuatorParams,
+        disturbance: Disturbance,
+        stuck_fins: dict[int, float],
+        ideal_fins: bool,
+        paper_coupling: bool,
+    ) -> None:
+        self.config = config
+        self.params = params
+        self.lateral = lateral
+        self.fins = fins
+        self.actuators = actuators
+        self.ideal_fins = bool(ideal_fins)
+        self.paper_coupling = bool(paper_coupling)
+        self._settings = dict(
+            params=params, lateral=lateral, fins=fins, actuators=actuators, disturbance=disturbance,
+            stuck_fins=dict(stuck_fins), ideal_fins=ideal_fins, paper_coupling=paper_coupling,
+        )
+        m = self.model.ptr
+        if config == "planar":
+            self._hydro = PlanarHydrodynamics(m, params, fins, disturbance, paper_coupling)
+        else:
+            self._hydro = FreeHydrodynamics(m, params, lateral, fins, disturbance, paper_coupling)
+        self._fin_qpos = list(self._hydro.fin_qpos)
+        self._fin_dof = list(self._hydro.fin_dof)
+        self._fin_max = float(params.fin_max)
+        self._stuck: dict[int, float] = {}
+        self.set_stuck_fins(stuck_fins)
+
+    def copy(self, share_model: bool = False) -> "AUVPhysics":
+        """A copy with the same hydrodynamic configuration (dm_control's copy drops subclass state)."""
+        new = super().copy(share_model=share_model)
+        s = self._settings
+        new._configure(self.config, **s)
+        new.set_disturbance(self._hydro.disturbance or no_disturbance)
+        new.set_stuck_fins(self._stuck)
+        return new
+
+    # Configuration.
+    def set_disturbance(self, disturbance: Disturbance | None) -> None:
+        """Apply ``disturbance(t, u, w, q) -> (d_u, d_w, d_q)`` from the next step on (None: off)."""
+        self._hydro.set_disturbance(disturbance)
+
+    def disturbance_now(self) -> tuple[float, float, float]:
+        """The (d_u, d_w, d_q) accelerations applied in the last physics step."""
+        return self._hydro.last_disturbance
+
+    def set_stuck_fins(self, stuck_fins: Mapping[int, float] | None) -> None:
+        """Hold fins {number 1..4: angle rad} at their angles whatever the command ({} or None: none)."""
+        self._stuck = _check_stuck(stuck_fins, self._fin_max)
+        locked = [self.ideal_fins or (i + 1) in self._stuck for i in range(4)]
+        self._hydro.set_locked(locked)
+        if any(locked):
+            self._hold_fins()
+            mujoco.mj_forward(self.model.ptr, self.data.ptr)
+
+    def stuck_fins(self) -> dict[int, float]:
+        """The stuck fins {number: angle rad}."""
+        return dict(self._stuck)
+
+    # Control.
+    def set_control(self, control_or_thrust, fins: Sequence[float] | None = None) -> None:
+        """Set the actuators: ``set_control(thrust, fins)`` (N, four rad) or ``set_control(ctrl5)``.
+
+        The one-argument form is dm_control's (Task.before_step); both check finiteness. MuJoCo clips
+        to the ctrlrange (thrust +-6.48 N, fins +-30 deg).
+        """
+        ctrl = self.data.ctrl
+        if fins is None:
+            a = np.asarray(control_or_thrust, dtype=float)
+            if a.shape != (5,):
+                raise ValueError(f"control must be [thrust, fin1..fin4], got shape {a.shape}: {control_or_thrust!r}")
+            check_finite("control", a)
+            ctrl[:] = a
+            return
+        thrust = float(control_or_thrust)
+        if not math.isfinite(thrust):
+            raise ValueError(f"thrust must be finite, got {thrust!r}")
+        f = np.asarray(fins, dtype=float)
+        if f.shape != (4,):
+            raise ValueError(f"fins must be four angles (fin1..fin4, rad), got shape {f.shape}: {fins!r}")
+        check_finite("fin angles", f)
+        ctrl[0] = thrust
+        ctrl[1:5] = f
+
+    def _fin_targets(self) -> list[float]:
+        ctrl = self.data.ctrl.tolist()
+        lim = self._fin_max
+        out = []
+        for i in range(4):
+            if (i + 1) in self._stuck:
+                out.append(self._stuck[i + 1])
+            else:
+                out.append(min(max(ctrl[1 + i], -lim), lim))
+        return out
+
+    def _hold_fins(self) -> bool:
+        """Put locked fins at their angles with zero rate; True if anything changed."""
+        qpos, qvel = self.data.qpos, self.data.qvel
+        targets = self._fin_targets()
+        changed = False
+        for i in self._hydro.locked_fins:
+            a = self._fin_qpos[i]
+            dof = self._fin_dof[i]
+            if qpos[a] != targets[i] or qvel[dof] != 0.0:
+                qpos[a] = targets[i]
+                qvel[dof] = 0.0
+                changed = True
+        return changed
+
+    # Stepping.
+    def step(self, nstep: int = 1) -> None:
+        """Advance ``nstep`` physics steps, applying the hydrodynamics in each.
+
+        As dm_control's legacy stepping, it assumes mj_step1's quantities are current (reset_context,
+        forward() and the setters here ensure that) and leaves them current at the end.
+        """
+        m, d = self.model.ptr, self.data.ptr
+        hydro = self._hydro
+        locked = bool(hydro.locked_fins)
+        try:
+            with self.check_invalid_state():
+                if locked and self._hold_fins():
+                    mujoco.mj_step1(m, d)
+                for _ in range(nstep):
+                    mujoco.mj_fwdActuation(m, d)
+                    hydro.apply(d, m)
+                    mujoco.mj_step2(m, d)
+                    if locked:
+                        self._hold_fins()
+                    mujoco.mj_step1(m, d)
+        except FloatingPointError as e:
+            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
+        except DivergenceError:
+            raise
+        except PhysicsError as e:
+            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
+        qv = d.qvel
+        if not (np.all(np.isfinite(qv)) and float(np.max(np.abs(qv))) < 1e4):
+            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qv}")
+
+    # Read-outs, paper frame.
+    def position(self) -> np.ndarray:
+        """Inertial position (x, y, z) of the CB, m: x forward, y starboard, z depth positive down.
+
+        (This replaces dm_control's ``position()``, which returned qpos; use ``data.qpos`` for that.)
+        """
+        if self.config == "planar":
+            qp = self.data.qpos
+            return np.array([qp[0], 0.0, qp[1]])
+        return frames.world_to_paper_position(self.data.qpos[0:3])
+
+    def depth(self) -> float:
+        """Depth of the CB, m, positive down."""
+        return float(self.data.qpos[1] if self.config == "planar" else -self.data.qpos[2])
+
+    def attitude(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw), rad; pitch positive nose-up (z-y-x Euler angles in the paper frame)."""
+        if self.config == "planar":
+            return 0.0, float(self.data.qpos[2]), 0.0
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, self.data.qpos[3:7])
+        return frames.attitude_from_xmat(R)
+
+    def pitch(self) -> float:
+        """Pitch angle theta, rad, positive nose-up."""
+        if self.config == "planar":
+            return float(self.data.qpos[2])
+        return self.attitude()[1]
+
+    def body_velocity(self) -> np.ndarray:
+        """(u, v, w, p, q, r) in the paper body frame (m/s, rad/s); v, p, r are 0 in planar."""
+        qv = self.data.qvel
+        if self.config == "planar":
+            u, w = frames.planar_velocity_to_body(float(self.data.qpos[2]), float(qv[0]), float(qv[1]))
+            return np.array([u, 0.0, w, 0.0, float(qv[2]), 0.0])
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, self.data.qpos[3:7])
+        v_b = R.reshape(3, 3).T @ qv[0:3]
+        lin = frames.body_mj_to_paper(v_b)
+        ang = frames.body_mj_to_paper(qv[3:6])
+        return np.concatenate([lin, ang])
+
+    def pitch_rate(self) -> float:
+        """Body pitch rate q, rad/s (paper frame)."""
+        if self.config == "planar":
+            return float(self.data.qvel[2])
+        return float(-self.data.qvel[4])
+
+    def fin_angles(self) -> np.ndarray:
+        """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention."""
+        qp = self.data.qpos
+        return np.array([qp[a] for a in self._fin_qpos])
+
+    def fin_commands(self) -> np.ndarray:
+        """Commanded fin angles (ctrl, before the ctrlrange clip), rad."""
+        return self.data.ctrl[1:5].copy()
+
+    def thrust(self) -> float:
+        """Propeller thrust command X_T, N."""
+        return float(self.data.ctrl[0])
+
+    def planar_state(self) -> np.ndarray:
+        """[x, z, theta, u, w, q] as xauv_mj.paper_model.STATE_NAMES (paper frame)."""
+        if self.config == "planar":
+            qp, qv = self.data.qpos, self.data.qvel
+            th = float(qp[2])
+            u, w = frames.planar_velocity_to_body(th, float(qv[0]), float(qv[1]))
+            return np.array([qp[0], qp[1], th, u, w, qv[2]])
+        x, _, z = self.position()
+        nu = self.body_velocity()
+        return np.array([x, z, self.pitch(), nu[0], nu[2], nu[4]])
+
+    def set_planar_state(self, state: Sequence[float]) -> None:
+        """Set [x, z, theta, u, w, q] (paper frame); in free the 6-DOF state with y = roll = yaw = 0
+        and v = p = r = 0. Recomputes the derived quantities (mj_forward)."""
+        s = np.asarray(state, dtype=float)
+        if s.shape != (6,):
+            raise ValueError(f"planar state must be [x, z, theta, u, w, q], got shape {s.shape}: {state!r}")
+        check_finite("planar state", s)
+        x, z, th, u, w, q = s.tolist()
+        qp, qv = self.data.qpos, self.data.qvel
+        if self.config == "planar":
+            xd, zd = frames.planar_body_to_velocity(th, u, w)
+            qp[0:3] = (x, z, th)
+            qv[0:3] = (xd, zd, q)
+        else:
+            qp[0:3] = frames.paper_to_world_position((x, 0.0, z))
+            quat = frames.quat_from_paper_euler(0.0, th, 0.0)
+            qp[3:7] = quat
+            R = np.zeros(9)
+            mujoco.mju_quat2Mat(R, quat)
+            qv[0:3] = R.reshape(3, 3) @ np.array(frames.flip((u, 0.0, w)))
+            qv[3:6] = frames.flip((0.0, q, 0.0))
+        if self._hydro.locked_fins:
+            self._hold_fins()
+        mujoco.mj_forward(self.model.ptr, self.data.ptr)
+
+    def forward(self) -> None:
+        """mj_forward with locked fins put at their angles first."""
+        if self._hydro is not None and self._hydro.locked_fins:
+            self._hold_fins()
+        super().forward()
