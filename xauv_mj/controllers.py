@@ -98,6 +98,9 @@ class ControlOptions:
     awc_inner: str = "printed"  # (33) inside |varsigma| < vartheta: "printed" 0 | "leaky" [E7]
     s0: str = "initial_error"  # s(0) of (28),(35): "initial_error" z(0) [E8] | "zero"
     dob_fins: str = "commanded"  # fin angles fed to the DOBs: "commanded" | "measured"
+    # surge-surface integral while the thrust saturates: "always" (as printed) | "conditional"
+    # (frozen while sat(X_T) != X_T; an extension, not in the paper)
+    surge_integral: str = "always"
     u_hat0: float = 0.0  # m/s, initial ESO surge estimate (no sensor, so no better prior)
     w_hat0: float = 0.0  # m/s, initial ESO heave estimate
 
@@ -108,6 +111,7 @@ class ControlOptions:
             "awc_inner": ("printed", "leaky"),
             "s0": ("initial_error", "zero"),
             "dob_fins": ("commanded", "measured"),
+            "surge_integral": ("always", "conditional"),
         }
         for name, allowed in choices.items():
             v = getattr(self, name)
@@ -222,6 +226,7 @@ class _TrackingController:
         self._f_tol = float(options.f_tol)
         self._couple = options.varsigma_coupling == "control"
         self._dob_measured = options.dob_fins == "measured"
+        self._conditional = options.surge_integral == "conditional"
 
     # public API ----------------------------------------------------------------------------
     @property
@@ -345,6 +350,8 @@ class _TrackingController:
         st.dm_u = -obs.k4 * (fu + self._g_u * X_sat + d_u_hat)
         st.dm_w = -obs.k5 * (fw + self._g_w * tau_w + d_w_hat)
         st.dm_q = -obs.k6 * (fq + self._g_q * tau_q + d_q_hat)
+        if self._conditional and X_sat != X_unsat:
+            dI_u = 0.0
         st.dI_u, st.dI_q = dI_u, dI_q
         st.dX = X_sat - X_unsat
         # memory and diagnostics
