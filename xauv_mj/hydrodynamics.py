@@ -254,8 +254,206 @@ class PlanarHydrodynamics(_HydroBase):
             raise FloatingPointError(f"hydrodynamic accelerations diverged: {nu!r}, {nw!r}, {nq!r}")
 
 
-class FreeHydrodynamics(_HydroBase):
-    """Placeholder replaced below."""
 
-    def __init__(self, *a, **k):
-        raise NotImplementedError("free configuration: in progress")
+_P6 = (1.0, -1.0, -1.0, 1.0, -1.0, -1.0)  # paper <-> MuJoCo body axes for (force, moment)
+
+
+def added_mass_matrix(p: VehicleParams, lateral: LateralParams) -> np.ndarray:
+    """6x6 added-mass matrix M_A of the free vehicle, paper body frame (u, v, w, p, q, r).
+
+    The vertical plane keeps eq. (2)'s diagonal X_udot, Z_wdot, M_qdot (without Z_qdot, M_wdot,
+    erratum 9); the lateral plane uses REMUS-100's Y_vdot, Y_rdot, N_vdot, N_rdot and K_pdot.
+    """
+    MA = np.zeros((6, 6))
+    MA[0, 0] = -p.X_udot
+    MA[1, 1] = -lateral.Y_vdot
+    MA[2, 2] = -p.Z_wdot
+    MA[3, 3] = -lateral.K_pdot
+    MA[4, 4] = -p.M_qdot
+    MA[5, 5] = -lateral.N_rdot
+    MA[1, 5] = -lateral.Y_rdot
+    MA[5, 1] = -lateral.N_vdot
+    return MA
+
+
+class FreeHydrodynamics(_HydroBase):
+    """The 6-DOF loads (eq. (2) plus REMUS-100 sway, roll and yaw) on MuJoCo's free joint."""
+
+    def __init__(self, model, params, lateral, fins, disturbance=no_disturbance, paper_coupling=False):
+        super().__init__(model, params, fins, disturbance, paper_coupling, n_hull=6)
+        p, lat = params, lateral
+        self.lat = lat
+        hull = model.body("hull").id
+        self.hull = hull
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        Mv = data.M
+        m = float(Mv[_csr_address(model, 0, 0)])
+        self.mass = m
+        # Composite centre of mass in hull axes (constant: fins turn about axes through their CoM).
+        r_c = data.subtree_com[hull] - data.xpos[hull]
+        r_c = data.xmat[hull].reshape(3, 3).T @ r_c
+        self.r_c = r_c
+        for d in self.fin_dof:
+            for j in (0, 1, 2):
+                a = _csr_address(model, d, j)
+                if a >= 0 and abs(Mv[a]) > 1e-12 * m:
+                    raise ValueError(f"fin dof {d} couples to hull translation ({Mv[a]!r}): its mass is off the hinge axis")
+        MA = added_mass_matrix(p, lat)
+        if paper_coupling:
+            # Cancel the rigid couplings eq. (2) omits: m z_g (u, q) and -m x_g (w, q), paper axes.
+            x_g, _, z_g = (float(v) for v in (r_c[0], -r_c[1], -r_c[2]))
+            MA[0, 4] = MA[4, 0] = -m * z_g
+            MA[2, 4] = MA[4, 2] = m * x_g
+        self.MA_paper = MA
+        MAm = np.array([[MA[i, j] * _P6[i] * _P6[j] for j in range(6)] for i in range(6)])
+        self.MA = MAm
+        if np.any(np.abs(MAm[:3, :3] - np.diag(np.diag(MAm[:3, :3]))) > 0):
+            raise ValueError("translational added mass must be diagonal in body axes")
+        # Rigid translational-rotational coupling in body axes: linear momentum m (v + w x r_c).
+        Sx = np.array([[0.0, -r_c[2], r_c[1]], [r_c[2], 0.0, -r_c[0]], [-r_c[1], r_c[0], 0.0]])
+        C = -m * Sx + MAm[:3, 3:]
+        D = np.array([m + MAm[0, 0], m + MAm[1, 1], m + MAm[2, 2]])
+        self.C = C.tolist()
+        self.Dinv = (1.0 / D).tolist()
+        self.CtDC = (C.T @ np.diag(1.0 / D) @ C).tolist()
+        self.MA_l = np.diag(MAm[:3, :3]).tolist()
+        self.MA_lr = MAm[:3, 3:].tolist()
+        self.MA_rr = MAm[3:, 3:].tolist()
+        self.adr_rr = [[_csr_address(model, 3 + i, 3 + j) for j in range(3)] for i in range(3)]
+        self.adr_fin_rot = [[_csr_address(model, d, 3 + j) for j in range(3)] for d in self.fin_dof]
+        self.Gm = [[float(self.G[i, k]) for k in range(4)] for i in range(6)]
+        self.thrust_max = float(p.thrust_max)
+        self.set_locked([False] * 4)
+
+    def apply(self, d: mujoco.MjData, m: mujoco.MjModel) -> None:
+        """Write this step's hydrodynamic generalized forces into d.qfrc_applied (after
+        mj_step1 and mj_fwdActuation, before mj_step2)."""
+        p, lat = self.p, self.lat
+        qp = d.qpos.tolist()
+        qv = d.qvel.tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = d.xmat[self.hull].tolist()
+        vx, vy, vz, wx, wy, wz = qv[0], qv[1], qv[2], qv[3], qv[4], qv[5]
+        vbx = r00 * vx + r10 * vy + r20 * vz
+        vby = r01 * vx + r11 * vy + r21 * vz
+        vbz = r02 * vx + r12 * vy + r22 * vz
+        # Paper body velocities.
+        u, v, w, pp, q, r = vbx, -vby, -vbz, wx, -wy, -wz
+        d1, d2, d3, d4 = qp[7], qp[8], qp[9], qp[10]
+        u2 = u * u
+        G = self.Gm
+        fY = u2 * (G[1][0] * d1 + G[1][1] * d2 + G[1][2] * d3 + G[1][3] * d4)
+        fZ = u2 * (G[2][0] * d1 + G[2][1] * d2 + G[2][2] * d3 + G[2][3] * d4)
+        fK = u2 * (G[3][0] * d1 + G[3][1] * d2 + G[3][2] * d3 + G[3][3] * d4)
+        fM = u2 * (G[4][0] * d1 + G[4][1] * d2 + G[4][2] * d3 + G[4][3] * d4)
+        fN = u2 * (G[5][0] * d1 + G[5][1] * d2 + G[5][2] * d3 + G[5][3] * d4)
+        B = self.B
+        bx, by, bz = B * r20, -B * r21, -B * r22  # buoyancy, paper body axes
+        X = p.X_uu * u * abs(u) + p.X_wq * w * q + p.X_qq * q * q + lat.X_vr * v * r + lat.X_rr * r * r + bx
+        Y = lat.Y_vv * v * abs(v) + lat.Y_rr * r * abs(r) + lat.Y_uv * u * v + lat.Y_ur * u * r + fY + by
+        Z = p.Z_ww * w * abs(w) + p.Z_qq * q * abs(q) + p.Z_uq * u * q + p.Z_uw * u * w + fZ + bz
+        K = lat.K_pp * pp * abs(pp) + lat.prop_roll_torque * d.actuator_force[0] / self.thrust_max + fK - p.z_b * by
+        M = (
+            self.hm * (p.M_ww * w * abs(w) + p.M_qq * q * abs(q) + p.M_uq * u * q + p.M_uw * u * w)
+            + fM + p.z_b * bx - p.x_b * bz
+        )
+        N = lat.N_vv * v * abs(v) + lat.N_rr * r * abs(r) + lat.N_uv * u * v + lat.N_ur * u * r + fN + p.x_b * by
+        if self.disturbance is not None:
+            du, dw, dq = self.disturbance(d.time, u, w, q)
+            self.last_disturbance = (du, dw, dq)
+            X += du * self.m_u
+            Z += dw * self.m_w
+            M += dq * self.I_q
+        # To MuJoCo body axes, plus b = -M_A c with c = (-omega x v_b, 0) (body-frame derivative).
+        cx = -(wy * vbz - wz * vby)
+        cy = -(wz * vbx - wx * vbz)
+        cz = -(wx * vby - wy * vbx)
+        ml = self.MA_l
+        lr = self.MA_lr
+        Fx = X - ml[0] * cx
+        Fy = -Y - ml[1] * cy
+        Fz = -Z - ml[2] * cz
+        Tx = K - (lr[0][0] * cx + lr[1][0] * cy + lr[2][0] * cz)
+        Ty = -M - (lr[0][1] * cx + lr[1][1] * cy + lr[2][1] * cz)
+        Tz = -N - (lr[0][2] * cx + lr[1][2] * cy + lr[2][2] * cz)
+        gx = r00 * Fx + r01 * Fy + r02 * Fz
+        gy = r10 * Fx + r11 * Fy + r12 * Fz
+        gz = r20 * Fx + r21 * Fy + r22 * Fz
+        qfa = d.qfrc_applied
+        qfa[0] = gx
+        qfa[1] = gy
+        qfa[2] = gz
+        qfa[3] = Tx
+        qfa[4] = Ty
+        qfa[5] = Tz
+        for i in self.locked_fins:
+            qfa[6 + i] = 0.0
+        mujoco.mj_fwdAcceleration(m, d)
+        y = d.qfrc_smooth.tolist()
+        Mv = d.M.tolist()
+        a = self.adr_rr
+        h11, h22, h33 = Mv[a[0][0]], Mv[a[1][1]], Mv[a[2][2]]
+        h12, h13, h23 = Mv[a[1][0]], Mv[a[2][0]], Mv[a[2][1]]
+        s1, s2, s3 = y[3], y[4], y[5]
+        for i in self.free_fins:
+            af = self.adr_fin_rot[i]
+            k1, k2, k3 = Mv[af[0]], Mv[af[1]], Mv[af[2]]
+            inv = 1.0 / Mv[self.adr_fin_diag[i]]
+            yi = y[6 + i] * inv
+            h11 -= k1 * k1 * inv
+            h22 -= k2 * k2 * inv
+            h33 -= k3 * k3 * inv
+            h12 -= k1 * k2 * inv
+            h13 -= k1 * k3 * inv
+            h23 -= k2 * k3 * inv
+            s1 -= k1 * yi
+            s2 -= k2 * yi
+            s3 -= k3 * yi
+        # Body-frame translational right-hand side.
+        y0, y1, y2 = y[0], y[1], y[2]
+        l1 = r00 * y0 + r10 * y1 + r20 * y2
+        l2 = r01 * y0 + r11 * y1 + r21 * y2
+        l3 = r02 * y0 + r12 * y1 + r22 * y2
+        # Rotational Schur system (K_rr - C^T D^-1 C) nu_rot = s - C^T D^-1 l.
+        C, Di, X3, R3 = self.C, self.Dinv, self.CtDC, self.MA_rr
+        e1, e2, e3 = l1 * Di[0], l2 * Di[1], l3 * Di[2]
+        s1 -= C[0][0] * e1 + C[1][0] * e2 + C[2][0] * e3
+        s2 -= C[0][1] * e1 + C[1][1] * e2 + C[2][1] * e3
+        s3 -= C[0][2] * e1 + C[1][2] * e2 + C[2][2] * e3
+        a11 = h11 + R3[0][0] - X3[0][0]
+        a22 = h22 + R3[1][1] - X3[1][1]
+        a33 = h33 + R3[2][2] - X3[2][2]
+        a12 = h12 + R3[0][1] - X3[0][1]
+        a13 = h13 + R3[0][2] - X3[0][2]
+        a23 = h23 + R3[1][2] - X3[1][2]
+        c11 = a22 * a33 - a23 * a23
+        c12 = a13 * a23 - a12 * a33
+        c13 = a12 * a23 - a13 * a22
+        c22 = a11 * a33 - a13 * a13
+        c23 = a12 * a13 - a11 * a23
+        c33 = a11 * a22 - a12 * a12
+        det = a11 * c11 + a12 * c12 + a13 * c13
+        o1 = (c11 * s1 + c12 * s2 + c13 * s3) / det
+        o2 = (c12 * s1 + c22 * s2 + c23 * s3) / det
+        o3 = (c13 * s1 + c23 * s2 + c33 * s3) / det
+        n1 = (l1 - (C[0][0] * o1 + C[0][1] * o2 + C[0][2] * o3)) * Di[0]
+        n2 = (l2 - (C[1][0] * o1 + C[1][1] * o2 + C[1][2] * o3)) * Di[1]
+        n3 = (l3 - (C[2][0] * o1 + C[2][1] * o2 + C[2][2] * o3)) * Di[2]
+        # Added-mass force M_A nu in body axes, then to generalized coordinates.
+        A1 = ml[0] * n1 + lr[0][0] * o1 + lr[0][1] * o2 + lr[0][2] * o3
+        A2 = ml[1] * n2 + lr[1][0] * o1 + lr[1][1] * o2 + lr[1][2] * o3
+        A3 = ml[2] * n3 + lr[2][0] * o1 + lr[2][1] * o2 + lr[2][2] * o3
+        A4 = lr[0][0] * n1 + lr[1][0] * n2 + lr[2][0] * n3 + R3[0][0] * o1 + R3[0][1] * o2 + R3[0][2] * o3
+        A5 = lr[0][1] * n1 + lr[1][1] * n2 + lr[2][1] * n3 + R3[1][0] * o1 + R3[1][1] * o2 + R3[1][2] * o3
+        A6 = lr[0][2] * n1 + lr[1][2] * n2 + lr[2][2] * n3 + R3[2][0] * o1 + R3[2][1] * o2 + R3[2][2] * o3
+        qfa[0] = gx - (r00 * A1 + r01 * A2 + r02 * A3)
+        qfa[1] = gy - (r10 * A1 + r11 * A2 + r12 * A3)
+        qfa[2] = gz - (r20 * A1 + r21 * A2 + r22 * A3)
+        qfa[3] = Tx - A4
+        qfa[4] = Ty - A5
+        qfa[5] = Tz - A6
+        for i in self.locked_fins:
+            af = self.adr_fin_rot[i]
+            qfa[6 + i] = Mv[af[0]] * o1 + Mv[af[1]] * o2 + Mv[af[2]] * o3 - y[6 + i]
+        if not (abs(o1) + abs(o2) + abs(o3) + abs(n1) + abs(n2) + abs(n3) < 1e8):
+            raise FloatingPointError(f"hydrodynamic accelerations diverged: {(n1, n2, n3, o1, o2, o3)!r}")
