@@ -70,7 +70,7 @@ def _add_video_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fps", type=_positive_float, default=30.0, help="video frames per second (default 30)")
     g.add_argument("--speedup", type=_positive_float, default=7.5,
                    help="simulated seconds per video second (default 7.5: 150 s become 20 s)")
-    g.add_argument("--camera", default="track", help="MJCF camera name, or 'side' (default track)")
+    g.add_argument("--camera", default="follow", help="'follow' (default: beside the hull) or an MJCF camera name (track, chase)")
 
 
 def _video_options(args):

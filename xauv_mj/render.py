@@ -22,9 +22,16 @@ from typing import Any, Sequence  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from xauv_mj.params import FinGeometry  # noqa: E402
+
 _BACKENDS = ("egl", "osmesa", "glfw")
 _HULL_BODY = "hull"
 _TRACK_CAMERA = "track"
+_FOLLOW_CAMERA = "follow"
+_FOLLOW_DISTANCE = 5.5  # (Meters) the follow camera's distance: the hull and +-2 m around it fill the frame
+_INSET_DISTANCE = 0.9  # (Meters) the fin close-up's camera distance from the fin hinges
+_FIN_HINGE_X = FinGeometry().x_hinge  # (Meters) fin hinge post in the hull frame
+_FOLLOW_BIAS = 1.2  # (Meters) the follow camera looks at most this far from the hull toward the reference
 _REFERENCE_RGBA = (0.2, 1.0, 0.3, 1.0)  # desired path: green
 _TRAIL_RGBA = (1.0, 0.35, 0.1, 1.0)  # vehicle's trail: orange
 _LINE_WIDTH = 3.0  # pixels
@@ -81,7 +88,7 @@ class SceneRenderer:
     ----------
     model, data : the ``mujoco.MjModel`` / ``MjData`` to draw (for dm_control physics: ``physics.model.ptr``).
     width, height : pixels; must fit the model's offscreen buffer (``visual/global offwidth, offheight``).
-    camera : a camera name of the model, or ``'side'`` for a free camera tracking the hull from starboard.
+    camera : a camera name of the model, or ``'follow'`` for a free camera aimed with :meth:`look_at`.
     """
 
     def __init__(self, model, data, width: int = 640, height: int = 480, camera: str = _TRACK_CAMERA,
@@ -100,26 +107,34 @@ class SceneRenderer:
         self._opt = mujoco.MjvOption()
         self._pert = mujoco.MjvPerturb()
         self._cam = mujoco.MjvCamera()
+        self._inset_cam = mujoco.MjvCamera()
+        self._inset_cam.type = mujoco.mjtCamera.mjCAMERA_FREE
         self._rect = mujoco.MjrRect(0, 0, width, height)
         self._rgb = np.empty((height, width, 3), dtype=np.uint8)
         self._max_extra = max_extra_geoms
         self.set_camera(camera)
 
     def set_camera(self, camera: str) -> None:
+        """Use the model's camera ``camera``, or ``'follow'``: a free camera kept on the hull from starboard."""
+        self._follow = False
         cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if cam_id >= 0:
             self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
             self._cam.fixedcamid = cam_id
             return
-        if camera != "side":
+        if camera != _FOLLOW_CAMERA:
             names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(self.model.ncam)]
-            raise ValueError(f"unknown camera {camera!r}; expected 'side' or one of {names}")
-        body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, _HULL_BODY)
-        self._cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        self._cam.trackbodyid = max(body, 0)
-        self._cam.distance = 3.5
-        self._cam.azimuth = 90.0  # look from starboard at the vertical plane
-        self._cam.elevation = -12.0
+            raise ValueError(f"unknown camera {camera!r}; expected {_FOLLOW_CAMERA!r} or one of {names}")
+        self._follow = True
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self._cam.distance = _FOLLOW_DISTANCE
+        self._cam.azimuth = 90.0  # look from starboard (world -y) at the vertical plane
+        self._cam.elevation = -6.0
+
+    def look_at(self, point: Sequence[float]) -> None:
+        """Aim the follow camera at ``point`` (world coordinates); no effect on a model camera."""
+        if self._follow:
+            self._cam.lookat[:] = point
 
     def _add_polyline(self, points: np.ndarray, rgba: Sequence[float], budget: int) -> int:
         scn = self._scene
@@ -137,8 +152,13 @@ class SceneRenderer:
         return n
 
     def render(self, lines: Sequence[tuple[np.ndarray, Sequence[float]]] = (), overlay: tuple[str, str] | None = None,
-               segmentation: bool = False) -> np.ndarray:
-        """One RGB frame (height, width, 3) uint8, top row first; with ``segmentation`` the geom id per pixel."""
+               segmentation: bool = False, inset: Sequence[float] | None = None) -> np.ndarray:
+        """One RGB frame (height, width, 3) uint8, top row first; with ``segmentation`` the geom id per pixel.
+
+        ``lines``: polylines (points in world coordinates, rgba). ``overlay``: two text columns
+        drawn top left. ``inset``: a close-up (lookat x, y, z, distance, azimuth, elevation) drawn
+        in the bottom-right third of the frame, to show the fins.
+        """
         self._ctx.make_current()
         mujoco.mjv_updateScene(self.model, self.data, self._opt, self._pert, self._cam, mujoco.mjtCatBit.mjCAT_ALL,
                                self._scene)
@@ -151,6 +171,8 @@ class SceneRenderer:
             scn.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
         try:
             mujoco.mjr_render(self._rect, scn, self._con)
+            if inset is not None and not segmentation:
+                self._render_inset(inset)
             if overlay is not None and not segmentation:
                 mujoco.mjr_overlay(mujoco.mjtFont.mjFONT_NORMAL, mujoco.mjtGridPos.mjGRID_TOPLEFT, self._rect,
                                    overlay[0], overlay[1], self._con)
@@ -170,6 +192,18 @@ class SceneRenderer:
         valid = (ids >= 0) & (ids < ngeom)
         out[valid] = objid[ids[valid]]
         return out
+
+    def _render_inset(self, inset: Sequence[float]) -> None:
+        w, h = self.width // 3, self.height // 3
+        rect = mujoco.MjrRect(self.width - w - 4, 4, w, h)
+        cam = self._inset_cam
+        cam.lookat[:] = inset[:3]
+        cam.distance, cam.azimuth, cam.elevation = inset[3], inset[4], inset[5]
+        mujoco.mjv_updateScene(self.model, self.data, self._opt, self._pert, cam, mujoco.mjtCatBit.mjCAT_ALL,
+                               self._scene)
+        border = mujoco.MjrRect(rect.left - 2, rect.bottom - 2, rect.width + 4, rect.height + 4)
+        mujoco.mjr_rectangle(border, 0.9, 0.9, 0.9, 1.0)
+        mujoco.mjr_render(rect, self._scene, self._con)
 
     def close(self) -> None:
         if self._con is not None:
@@ -194,8 +228,9 @@ class VideoOptions:
     height: int = 480  # pixels
     fps: float = 30.0  # video frames per second
     speedup: float = 7.5  # simulated seconds per video second (150 s -> 20 s of video)
-    camera: str = _TRACK_CAMERA  # MJCF camera name, or 'side'
+    camera: str = _FOLLOW_CAMERA  # 'follow' (free camera on the hull, from starboard) or an MJCF camera name
     crf: float = 23.0  # h264 quality
+    fin_inset: bool = True  # a close-up of the deflecting fins in the bottom-right corner
 
     def __post_init__(self):
         for name in ("width", "height"):
@@ -299,6 +334,20 @@ def write_video(path: str | os.PathLike, frames: Sequence[np.ndarray], fps: floa
     return vf.finish()
 
 
+def read_video(path: str | os.PathLike) -> np.ndarray:
+    """Decode an MP4 into (frames, height, width, 3) uint8 with imageio-ffmpeg's ffmpeg.
+
+    (mediapy.read_video passes ``-vsync``, which the ffmpeg of recent imageio-ffmpeg wheels rejects.)
+    """
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.read_frames(str(path), pix_fmt="rgb24")
+    meta = next(gen)
+    w, h = meta["size"]
+    frames = [np.frombuffer(f, dtype=np.uint8).reshape(h, w, 3) for f in gen]
+    return np.stack(frames) if frames else np.zeros((0, h, w, 3), np.uint8)
+
+
 class _Puppet:
     """A MuJoCo planar model posed from a non-MuJoCo plant's state, so the paper plant can be filmed."""
 
@@ -379,14 +428,27 @@ class EpisodeVideo:
         self._trail.append(hull)
         if len(self._trail) > 600:
             del self._trail[: len(self._trail) - 600]
-        x_now = float(self.env.physics.position()[0])
+        src = self.env.physics
+        x_now, _, z_now = (float(v) for v in src.position())
+        x_d, z_d = self.env.task.reference(float(src.time()))
+        # Aim between the hull and its reference point, at most _FOLLOW_BIAS from the hull, so both
+        # stay in view while the vehicle converges and the hull sits at the centre once it tracks.
+        dx, dz = x_d - x_now, z_d - z_now
+        dist = math.hypot(dx, dz)
+        k = 0.5 if 0.5 * dist <= _FOLLOW_BIAS else _FOLLOW_BIAS / dist
+        self.renderer.look_at(world_point(self.physics, x_now + k * dx, 0.0, z_now + k * dz))
         controller, scenario, plant = self.labels
         left = "time\nerror\ncontroller\nscenario\nplant"
         right = f"{t:6.2f} s\n{100.0 * error:6.1f} cm\n{controller}\n{scenario}\n{plant}"
         lines = [(self._reference_points(x_now), _REFERENCE_RGBA)]
         if len(self._trail) >= 2:
             lines.append((np.array(self._trail), _TRAIL_RGBA))
-        return self.renderer.render(lines, overlay=(left, right))
+        inset = None
+        if self.options.fin_inset:
+            xmat = self.physics.data.xmat[self._hull].reshape(3, 3)
+            tail = hull + xmat @ np.array([_FIN_HINGE_X, 0.0, 0.0])
+            inset = (*tail, _INSET_DISTANCE, 40.0, -20.0)  # from behind, starboard (world -y) and above
+        return self.renderer.render(lines, overlay=(left, right), inset=inset)
 
     def on_step(self, env, k: int, row: Sequence[float]) -> None:
         """Runner hook: capture a frame when the next frame time is reached."""
