@@ -33,6 +33,7 @@ from scipy import optimize
 from xauv_mj.params import VehicleParams
 
 N_FINS = 4
+_SOLVED = piqp.PIQP_SOLVED
 
 
 class AllocStatus(enum.IntEnum):
@@ -172,11 +173,9 @@ class FinAllocator:
         self._MMt = np.outer(self._M, self._M)
         self._P = np.zeros((N_FINS, N_FINS), order="F")
         self._c = np.zeros(N_FINS)
-        self._b = np.zeros(N_FINS)
         self._lower = np.full(N_FINS, -fin_max)
         self._upper = np.full(N_FINS, fin_max)
-        self._eye2 = 2.0 * np.eye(N_FINS)
-        self.xi = check_xi(xi)
+        self.set_xi(xi)
         self._stuck: dict[int, float] = {}
         self._set_bounds(check_stuck_fins(stuck_fins, fin_max))
         self.last_piqp_status = None
@@ -211,6 +210,7 @@ class FinAllocator:
     def set_xi(self, xi: float) -> None:
         """Change the weight xi of eq. (39); ValueError if outside [0, 1]."""
         self.xi = check_xi(xi)
+        self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
 
     def _set_bounds(self, stuck: dict[int, float]) -> None:
         self._lower[:] = -self.fin_max
@@ -230,9 +230,8 @@ class FinAllocator:
         u2 = u * u
         xi = self.xi
         np.multiply(self._MMt, 2.0 * xi * u2 * u2, out=self._P)
-        self._P += self.weight_effort * self._eye2
-        np.multiply(self._M, u2, out=self._b)
-        np.multiply(self._b, -2.0 * xi * tau_qd, out=self._c)
+        np.add(self._P, self._wI2, out=self._P)
+        np.multiply(self._M, -2.0 * xi * tau_qd * u2, out=self._c)
 
     def b(self, u: float) -> np.ndarray:
         """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
@@ -247,9 +246,10 @@ class FinAllocator:
         s.update(P=self._P, c=self._c)
         status = s.solve()
         self.last_piqp_status = status
-        if status == piqp.PIQP_SOLVED:
+        if status == _SOLVED:
             x = np.array(s.result.x)  # copy: result.x is a view the next solve overwrites
-            np.clip(x, self._lower, self._upper, out=x)
+            np.minimum(x, self._upper, out=x)
+            np.maximum(x, self._lower, out=x)  # box exact; stuck fins (lower = upper) exact
             if math.isfinite(x[0] + x[1] + x[2] + x[3]):
                 return x, AllocStatus.SOLVED
         self.n_fallbacks += 1
@@ -263,10 +263,13 @@ class FinAllocator:
         w = self.weight_effort if regularised else 1.0 - self.xi
         return exact_allocation(self.b(u), tau_qd, self.xi, self._lower, self._upper, w=w)
 
-    def allocate_slsqp(self, tau_qd: float, u: float, x0: Optional[np.ndarray] = None) -> np.ndarray:
+    def allocate_slsqp(
+        self, tau_qd: float, u: float, x0: Optional[np.ndarray] = None, ftol: float = 1e-14
+    ) -> np.ndarray:
         """Reference for the paper's SQP: scipy SLSQP on the printed cost J of eq. (39).
 
-        Only the free fins are optimisation variables; stuck fins are fixed.
+        Only the free fins are optimisation variables; stuck fins are fixed. ``ftol`` is tight
+        by default so that the objective matches PIQP's to 1e-6 (scipy's default is 1e-6).
         """
         b = self.b(u)
         xi = self.xi
@@ -284,7 +287,7 @@ class FinAllocator:
 
         start = np.zeros(int(free.sum())) if x0 is None else np.asarray(x0, dtype=float)[free]
         res = optimize.minimize(
-            fun, start, jac=True, method="SLSQP", bounds=bounds, options={"ftol": 1e-14, "maxiter": 200}
+            fun, start, jac=True, method="SLSQP", bounds=bounds, options={"ftol": ftol, "maxiter": 200}
         )
         out[free] = np.clip(res.x, self._lower[free], self._upper[free])
         return out

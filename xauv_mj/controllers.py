@@ -67,7 +67,7 @@ class Measurement:
         fins = np.array(self.fins, dtype=float)
         if fins.shape != (4,):
             raise ValueError(f"measurement fins must have shape (4,), got {fins.shape}")
-        if not np.all(np.isfinite(fins)):
+        if not math.isfinite(fins.sum()):  # a NaN or inf anywhere makes the sum non-finite
             raise ValueError(f"measurement fins must be finite, got {fins!r}")
         fins.flags.writeable = False
         object.__setattr__(self, "fins", fins)
