@@ -71,6 +71,9 @@ def test_make_controller():
         make_controller("pid", stuck_fins={7: 0.0})
     with pytest.raises(ValueError, match="f_los"):
         ControlOptions(f_los="other")
+    assert make_controller("pid", options={"f_los": "corrected"}).options.f_los == "corrected"
+    with pytest.raises(ValueError, match="no_such_option"):
+        make_controller("pid", options={"no_such_option": 1})
     c = make_controller("smc", xi=1.0, stuck_fins={1: 0.1}, trajectory=StraightLine())
     assert c.xi == 1.0 and c.allocator.stuck_fins == {1: 0.1}
 

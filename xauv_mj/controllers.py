@@ -206,6 +206,12 @@ class _TrackingController:
     ):
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be positive and finite, got {dt!r}")
+        if isinstance(options, Mapping):
+            known = {f.name for f in dataclasses.fields(ControlOptions)}
+            unknown = sorted(set(options) - known)
+            if unknown:
+                raise ValueError(f"unknown control options {unknown}; expected some of {sorted(known)}")
+            options = ControlOptions(**options)
         if not isinstance(options, ControlOptions):
             raise ValueError(f"options must be a ControlOptions, got {options!r}")
         self.gains = gains
@@ -496,7 +502,8 @@ def make_controller(
     """Build the "proposed", "pid" or "smc" controller with Section 4.1's gains (or ``gains``).
 
     ``trajectory`` defaults to the paper's sinusoid; ``xi`` is the allocation weight of (39);
-    ``stuck_fins`` is {fin number 1..4: angle rad}; ``dt`` the nominal control period (s).
+    ``stuck_fins`` is {fin number 1..4: angle rad}; ``dt`` the nominal control period (s);
+    ``options`` a :class:`ControlOptions` or a mapping of its fields.
     """
     try:
         cls = CONTROLLERS[name]
