@@ -92,13 +92,28 @@ def test_allocator_never_fell_back(nominal):
 
 @pytest.fixture(scope="module")
 def disturbed():
-    return {case: steady_state_stats(_run(dist=case)[1]) for case in (1, 2, 3)}
+    return {case: _run(dist=case)[1] for case in (1, 2, 3)}
 
 
 @pytest.mark.parametrize("case", [1, 2, 3])
 def test_disturbance_cases_track(disturbed, case):
-    s = disturbed[case]
+    s = steady_state_stats(disturbed[case])
     assert s.ave <= 2 * CM, (case, s)  # measured 0.56, 0.74, 0.79 cm
+
+
+def test_disturbance_observers_in_closed_loop(disturbed):
+    """Case 1 (Figs. 13-15): d_hat follows d_u, d_w, d_q (amplitude 0.02) after 50 s.
+
+    Measured max errors 0.5e-3, 1.2e-3, 1.9e-3. The lag of (43), A omega / k, is 0.4e-3 (d_u, d_w)
+    and 0.8e-3 (d_q); the rest is what the ESO errors put into f(u_hat, w_hat, q), which the DOB
+    sees as disturbance too (for d_q up to 1.5e-3).
+    """
+    log = disturbed[1]
+    late = log.t >= 50.0
+    d = np.array([disturbance_case(1)(t, *s[3:]) for t, s in zip(log.t, log.states)])
+    for i, key in enumerate(("d_u_hat", "d_w_hat", "d_q_hat")):
+        err = np.abs(log.diagnostics[key] - d[:, i])[late].max()
+        assert err < 2.5e-3, (key, err)
 
 
 @pytest.fixture(scope="module")

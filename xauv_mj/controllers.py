@@ -446,7 +446,11 @@ class ProposedController(_TrackingController):
 
 
 class PIDController(_TrackingController):
-    """Section 4.1's PID baseline on the surge and pitch-rate errors, same kinematics and allocation."""
+    """Section 4.1's PID baseline on the surge and pitch-rate errors, same kinematics and allocation.
+
+    There is no sliding surface: the diagnostics ``s_u`` and ``s_q`` hold the errors z_u and z_q.
+    The disturbance observers run for the diagnostics only.
+    """
 
     name = "pid"
 
