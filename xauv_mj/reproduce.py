@@ -575,6 +575,8 @@ def reproduce(out_dir: str | os.PathLike = "renders/reproduction", jobs: int = 1
     t0 = time.perf_counter()
     scenarios = paper_scenarios(quick)
     runs = paper_runs(scenarios, plants)
+    version = code_version()
+    ran = sum(not _cache_path(out / "cache", r, version).exists() for r in runs)
     results = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
     t_runs = time.perf_counter() - t0
     figures = make_figures(results, scenarios, out / "figures", plants)
@@ -584,11 +586,12 @@ def reproduce(out_dir: str | os.PathLike = "renders/reproduction", jobs: int = 1
         "command": f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else ""),
         "horizon": f"{scenarios['nominal'].time_limit:.0f} s" + (" (quick)" if quick else ""),
         "episodes": f"{len(runs)} on {len(plants)} plants",
-        "code version": code_version(),
+        "code version": version,
+        "episodes run (the rest from the cache)": str(ran),
         "wall time": f"{wall:.1f} s ({t_runs:.1f} s of episodes, {jobs} job(s))",
     }
     text = write_report(out / "REPORT.md", results, scenarios, figures, meta, plants, rows)
     (out / "claims.json").write_text(json.dumps(
         [dataclasses.asdict(c) for c in claims(results, scenarios, "paper")], indent=1))
-    return {"report": str(out / "REPORT.md"), "figures": figures, "episodes": len(runs), "wall_time": wall,
-            "text": text}
+    return {"report": str(out / "REPORT.md"), "figures": figures, "episodes": len(runs), "ran": ran,
+            "wall_time": wall, "text": text}
