@@ -31,6 +31,7 @@ import math
 from typing import Any
 
 import numpy as np
+from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.utils import rewards
 from dm_env import specs
@@ -82,7 +83,8 @@ class TrackingTask(control.Task):
         self._action_spec = specs.BoundedArray(
             (5,), np.float64, np.array(lo), np.array(hi), name="\t".join(ACTION_NAMES)
         )
-        self.last_action = np.zeros(5)
+        self.last_action = [0.0] * 5
+        self._ctrl = None  # MuJoCo's data.ctrl, set per episode
 
     @property
     def random(self) -> np.random.RandomState:
@@ -105,34 +107,45 @@ class TrackingTask(control.Task):
         physics.set_disturbance(self._disturbance)
         physics.set_stuck_fins(self.scenario.stuck_fin_map)
         physics.set_planar_state(self.initial_state())
-        self.last_action = np.zeros(5)
+        self.last_action = [0.0] * 5
+        self._ctrl = physics.data.ctrl if isinstance(physics, dm_mujoco.Physics) else None
 
     def before_step(self, action, physics) -> None:
         """Check the action by name and shape, clip it to the ctrlrange, send it to the actuators."""
-        try:
-            a = np.asarray(action, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
+        if type(action) is np.ndarray and action.dtype == np.float64:
+            a = action
+        else:
+            try:
+                a = np.asarray(action, dtype=float)
+            except (TypeError, ValueError):
+                raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
         if a.shape != (5,):
             raise ValueError(f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
         vals = a.tolist()
-        for name, v in zip(ACTION_NAMES, vals):
-            if not math.isfinite(v):
-                raise ValueError(f"action {name} must be finite, got {v!r} in {vals!r}")
         lo, hi = self._lo, self._hi
-        vals = [min(max(v, lo[i]), hi[i]) for i, v in enumerate(vals)]
-        self.last_action = np.array(vals)
-        physics.set_control(vals[0], vals[1:])
+        for i in range(5):
+            v = vals[i]
+            if not math.isfinite(v):
+                raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {v!r} in {vals!r}")
+            vals[i] = lo[i] if v < lo[i] else hi[i] if v > hi[i] else v
+        self.last_action = vals
+        if self._ctrl is not None:
+            self._ctrl[:] = vals  # MuJoCo: checked above, so straight into data.ctrl (the actuator order)
+        else:
+            physics.set_control(vals[0], vals[1:])
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""
         x_d, z_d = self.trajectory.reference(t)
         return float(x_d), float(z_d)
 
-    def get_observation(self, physics) -> collections.OrderedDict:
+    def _readout(self, physics):
+        """(t, (x, y, z), (x_d, z_d)) of the current state."""
         t = physics.time()
-        x, y, z = physics.position()
-        x_d, z_d = self.reference(t)
+        return t, physics.position().tolist(), self.reference(t)
+
+    def get_observation(self, physics) -> collections.OrderedDict:
+        t, (x, y, z), (x_d, z_d) = self._readout(physics)
         obs = collections.OrderedDict()
         obs["time"] = np.array(t)
         obs["position"] = np.array([x, z])
@@ -152,8 +165,7 @@ class TrackingTask(control.Task):
 
     def position_error(self, physics) -> float:
         """Distance from the reference, m (vertical plane; the free tasks add the lateral deviation)."""
-        x, y, z = physics.position()
-        x_d, z_d = self.reference(physics.time())
+        _, (x, y, z), (x_d, z_d) = self._readout(physics)
         e2 = (x - x_d) ** 2 + (z - z_d) ** 2
         if self.free:
             e2 += y * y

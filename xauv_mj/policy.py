@@ -110,7 +110,7 @@ class ControllerPolicy:
             z=float(pos[1]),
             theta=float(observation["pitch"]),
             q=float(observation["pitch_rate"]),
-            fins=tuple(float(f) for f in fins),
+            fins=fins,
         )
 
     def __call__(self, timestep) -> np.ndarray:

@@ -31,7 +31,7 @@ _FOLLOW_CAMERA = "follow"
 _FOLLOW_DISTANCE = 5.5  # (Meters) the follow camera's distance: the hull and +-2 m around it fill the frame
 _INSET_DISTANCE = 0.9  # (Meters) the fin close-up's camera distance from the fin hinges
 _FIN_HINGE_X = FinGeometry().x_hinge  # (Meters) fin hinge post in the hull frame
-_FOLLOW_BIAS = 1.2  # (Meters) the follow camera looks at most this far from the hull toward the reference
+_FOLLOW_BIAS = 1.0  # (Meters) the follow camera looks at most this far above or below the hull toward the reference
 _REFERENCE_RGBA = (0.2, 1.0, 0.3, 1.0)  # desired path: green
 _TRAIL_RGBA = (1.0, 0.35, 0.1, 1.0)  # vehicle's trail: orange
 _LINE_WIDTH = 3.0  # pixels
@@ -203,7 +203,16 @@ class SceneRenderer:
                                self._scene)
         border = mujoco.MjrRect(rect.left - 2, rect.bottom - 2, rect.width + 4, rect.height + 4)
         mujoco.mjr_rectangle(border, 0.9, 0.9, 0.9, 1.0)
-        mujoco.mjr_render(rect, self._scene, self._con)
+        flags = self._scene.flags
+        saved = flags[mujoco.mjtRndFlag.mjRND_SHADOW], flags[mujoco.mjtRndFlag.mjRND_REFLECTION]
+        # Shadow maps and reflections cost a full pass each on a software renderer; the close-up
+        # only needs to show the fin angles.
+        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        try:
+            mujoco.mjr_render(rect, self._scene, self._con)
+        finally:
+            flags[mujoco.mjtRndFlag.mjRND_SHADOW], flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = saved
 
     def close(self) -> None:
         if self._con is not None:
@@ -431,12 +440,10 @@ class EpisodeVideo:
         src = self.env.physics
         x_now, _, z_now = (float(v) for v in src.position())
         x_d, z_d = self.env.task.reference(float(src.time()))
-        # Aim between the hull and its reference point, at most _FOLLOW_BIAS from the hull, so both
-        # stay in view while the vehicle converges and the hull sits at the centre once it tracks.
-        dx, dz = x_d - x_now, z_d - z_now
-        dist = math.hypot(dx, dz)
-        k = 0.5 if 0.5 * dist <= _FOLLOW_BIAS else _FOLLOW_BIAS / dist
-        self.renderer.look_at(world_point(self.physics, x_now + k * dx, 0.0, z_now + k * dz))
+        # Aim below or above the hull toward the reference depth, by at most _FOLLOW_BIAS, so the
+        # reference stays in view while the vehicle converges and the hull sits at the centre once it tracks.
+        dz = max(-_FOLLOW_BIAS, min(_FOLLOW_BIAS, 0.5 * (z_d - z_now)))
+        self.renderer.look_at(world_point(self.physics, x_now, 0.0, z_now + dz))
         controller, scenario, plant = self.labels
         left = "time\nerror\ncontroller\nscenario\nplant"
         right = f"{t:6.2f} s\n{100.0 * error:6.1f} cm\n{controller}\n{scenario}\n{plant}"

@@ -164,6 +164,7 @@ class EpisodeRecorder:
         self._fins_cmd = np.full((n_max, 4), np.nan)
         self._diag_names: list[str] | None = None
         self._diag = None
+        self._diag_scalar = False  # all diagnostics plain floats: a row is list(diag.values())
         self.n = 0
 
     def _grow(self) -> None:
@@ -176,6 +177,8 @@ class EpisodeRecorder:
         self.n_max += extra
 
     def _diag_row(self, diag: Mapping[str, Any]) -> list[float]:
+        if self._diag_scalar:
+            return list(diag.values())
         if self._diag_names is None:
             names = []
             for k in diag:
@@ -183,6 +186,7 @@ class EpisodeRecorder:
                 names.extend([k] if size == 1 else [f"{k}_{i}" for i in range(size)])
             self._diag_names = names
             self._diag = np.full((self.n_max, len(names)), np.nan)
+            self._diag_scalar = all(isinstance(v, float) for v in diag.values())
         row: list[float] = []
         for v in diag.values():
             if isinstance(v, (float, int)):
