@@ -80,6 +80,12 @@ def errata_table() -> None:
             c = make_controller(name, xi=xi, stuck_fins=stuck)
             log = run_paper_closed_loop(c, disturbance=disturbance_case(dist), stuck_fins=stuck)
             print(f"{label:46s} {_row(c, log)}")
+    print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
+    for label in ("nominal", "case 4", "case 8, xi 0.5", "case 8, xi 1"):
+        dist, stuck, xi = TABLE2[label]
+        c = make_controller("proposed", xi=xi, stuck_fins=stuck, options=ControlOptions(allocation_units="deg"))
+        print(f"{label:46s} {_row(c, run_paper_closed_loop(c, stuck_fins=stuck))}")
+    print()
     for dt in (0.01, 0.05):
         c = make_controller("proposed", dt=dt)
         print(f"{'E11 proposed, dt = %g s' % dt:46s} {_row(c, run_paper_closed_loop(c, dt=dt))}")

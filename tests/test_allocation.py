@@ -162,3 +162,20 @@ def test_bad_allocation_inputs():
         a.allocate(float("nan"), 1.0)
     with pytest.raises(ValueError, match="fin_max"):
         FinAllocator(fin_max=0.0)
+
+
+def test_degree_units_experiment():
+    """units="deg" puts delta in degrees inside J: the effort term then dominates (57.3^2 heavier)."""
+    a = FinAllocator(xi=0.5, units="deg", stuck_fins={3: 0.05})
+    b2_deg = float(np.sum(np.square(VehicleParams().M_fins))) * (math.pi / 180) ** 2
+    for u, tau in [(1.0, 1.0), (1.4, -2.0), (0.5, 30.0)]:
+        d, status = a.allocate(tau, u)
+        assert status == AllocStatus.SOLVED and d[2] == 0.05
+        np.testing.assert_allclose(d, a.allocate_exact(tau, u), atol=1e-7)
+        assert a.cost(d, tau, u) == pytest.approx(a.cost(a.allocate_slsqp(tau, u), tau, u), abs=1e-6)
+    free = FinAllocator(xi=0.5, units="deg")
+    d, _ = free.allocate(1.0, 1.0)
+    # unsaturated fraction xi|b|^2/(xi|b|^2 + 1 - xi) with |b|^2 in N^2 m^2/deg^2: 0.57 %
+    assert float(free.b(1.0) @ d) == pytest.approx(b2_deg / (b2_deg + 1.0), rel=1e-6)
+    with pytest.raises(ValueError, match="units"):
+        FinAllocator(units="grad")

@@ -149,6 +149,10 @@ class FinAllocator:
         Symmetric fin limit, rad; defaults to ``params.fin_max`` (30 deg).
     reg : float
         Floor on the effort weight, so that xi = 1 returns the minimum-norm solution.
+    units : "rad" or "deg"
+        Unit of delta inside the cost J. "rad" is right (M_uud is per radian); "deg" reproduces
+        the unit slip in which the effort term dominates (an experiment, docs/errata_control.md).
+        Inputs and outputs are radians either way.
     """
 
     def __init__(
@@ -158,7 +162,12 @@ class FinAllocator:
         stuck_fins: Optional[Mapping[int, float]] = None,
         fin_max: Optional[float] = None,
         reg: float = 1e-3,
+        units: str = "rad",
     ):
+        if units not in ("rad", "deg"):
+            raise ValueError(f"units must be 'rad' or 'deg', got {units!r}")
+        self.units = units
+        self._scale = 1.0 if units == "rad" else math.pi / 180.0  # rad per solver unit
         self.params = params
         fin_max = params.fin_max if fin_max is None else float(fin_max)
         if not (math.isfinite(fin_max) and fin_max > 0.0):
@@ -170,11 +179,14 @@ class FinAllocator:
         self._M = np.array(params.M_uud, dtype=float)
         if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
             raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
-        self._MMt = np.outer(self._M, self._M)
+        self._Ms = self._M * self._scale  # torque row per solver unit
+        self._MMt = np.outer(self._Ms, self._Ms)
         self._P = np.zeros((N_FINS, N_FINS), order="F")
         self._c = np.zeros(N_FINS)
         self._lower = np.full(N_FINS, -fin_max)
         self._upper = np.full(N_FINS, fin_max)
+        self._ylo = self._lower / self._scale  # bounds in solver units
+        self._yhi = self._upper / self._scale
         self.set_xi(xi)
         self._stuck: dict[int, float] = {}
         self._set_bounds(check_stuck_fins(stuck_fins, fin_max))
@@ -186,7 +198,7 @@ class FinAllocator:
         # Shapes are validated before setup: a solve after a failed setup segfaults (allocation.md).
         if not (self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)):
             raise RuntimeError("allocation QP matrices have the wrong shape or layout")
-        self._solver.setup(P=self._P, c=self._c, x_l=self._lower, x_u=self._upper)
+        self._solver.setup(P=self._P, c=self._c, x_l=self._ylo, x_u=self._yhi)
 
     # configuration -------------------------------------------------------------------------
     @property
@@ -218,12 +230,14 @@ class FinAllocator:
         for k, a in stuck.items():
             self._lower[k - 1] = a
             self._upper[k - 1] = a
+        np.divide(self._lower, self._scale, out=self._ylo)
+        np.divide(self._upper, self._scale, out=self._yhi)
         self._stuck = dict(stuck)
 
     def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
         """Replace the set of stuck fins (None or {} frees them all)."""
         self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._solver.update(x_l=self._lower, x_u=self._upper)
+        self._solver.update(x_l=self._ylo, x_u=self._yhi)
 
     # solving -------------------------------------------------------------------------------
     def _fill(self, tau_qd: float, u: float) -> None:
@@ -231,7 +245,7 @@ class FinAllocator:
         xi = self.xi
         np.multiply(self._MMt, 2.0 * xi * u2 * u2, out=self._P)
         np.add(self._P, self._wI2, out=self._P)
-        np.multiply(self._M, -2.0 * xi * tau_qd * u2, out=self._c)
+        np.multiply(self._Ms, -2.0 * xi * tau_qd * u2, out=self._c)
 
     def b(self, u: float) -> np.ndarray:
         """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
@@ -248,6 +262,8 @@ class FinAllocator:
         self.last_piqp_status = status
         if status == _SOLVED:
             x = np.array(s.result.x)  # copy: result.x is a view the next solve overwrites
+            if self._scale != 1.0:
+                x *= self._scale
             np.minimum(x, self._upper, out=x)
             np.maximum(x, self._lower, out=x)  # box exact; stuck fins (lower = upper) exact
             if math.isfinite(x[0] + x[1] + x[2] + x[3]):
@@ -261,7 +277,9 @@ class FinAllocator:
         ``regularised=False`` uses w = 1 - xi exactly (at xi = 1: the true minimum-norm minimiser).
         """
         w = self.weight_effort if regularised else 1.0 - self.xi
-        return exact_allocation(self.b(u), tau_qd, self.xi, self._lower, self._upper, w=w)
+        sc = self._scale
+        y = exact_allocation(self.b(u) * sc, tau_qd, self.xi, self._ylo, self._yhi, w=w)
+        return np.clip(y * sc, self._lower, self._upper)
 
     def allocate_slsqp(
         self, tau_qd: float, u: float, x0: Optional[np.ndarray] = None, ftol: float = 1e-14
@@ -271,27 +289,29 @@ class FinAllocator:
         Only the free fins are optimisation variables; stuck fins are fixed. ``ftol`` is tight
         by default so that the objective matches PIQP's to 1e-6 (scipy's default is 1e-6).
         """
-        b = self.b(u)
+        sc = self._scale
+        b = self.b(u) * sc
         xi = self.xi
         free = self._upper > self._lower
         out = self._lower.copy()
         if not np.any(free):
             return out
         bf = b[free]
-        t_fixed = float(b[~free] @ out[~free])
-        bounds = list(zip(self._lower[free], self._upper[free]))
+        t_fixed = float(b[~free] @ (out[~free] / sc))
+        bounds = list(zip(self._ylo[free], self._yhi[free]))
 
         def fun(d):
             e = float(bf @ d) + t_fixed - tau_qd
             return xi * e * e + (1.0 - xi) * float(d @ d), 2.0 * xi * e * bf + 2.0 * (1.0 - xi) * d
 
-        start = np.zeros(int(free.sum())) if x0 is None else np.asarray(x0, dtype=float)[free]
+        start = np.zeros(int(free.sum())) if x0 is None else np.asarray(x0, dtype=float)[free] / sc
         res = optimize.minimize(
             fun, start, jac=True, method="SLSQP", bounds=bounds, options={"ftol": ftol, "maxiter": 200}
         )
-        out[free] = np.clip(res.x, self._lower[free], self._upper[free])
+        out[free] = np.clip(res.x * sc, self._lower[free], self._upper[free])
         return out
 
     def cost(self, delta: np.ndarray, tau_qd: float, u: float) -> float:
-        """The printed cost J of eq. (39) at delta."""
-        return paper_cost(np.asarray(delta, dtype=float), self.b(u), tau_qd, self.xi)
+        """The printed cost J of eq. (39) at delta (rad), with delta in ``units`` inside J."""
+        sc = self._scale
+        return paper_cost(np.asarray(delta, dtype=float) / sc, self.b(u) * sc, tau_qd, self.xi)

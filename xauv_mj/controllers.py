@@ -101,6 +101,8 @@ class ControlOptions:
     # surge-surface integral while the thrust saturates: "always" (as printed) | "conditional"
     # (frozen while sat(X_T) != X_T; an extension, not in the paper)
     surge_integral: str = "always"
+    # unit of delta inside the cost (39): "rad" (right: M_uud is per radian) | "deg" (unit-slip experiment)
+    allocation_units: str = "rad"
     u_hat0: float = 0.0  # m/s, initial ESO surge estimate (no sensor, so no better prior)
     w_hat0: float = 0.0  # m/s, initial ESO heave estimate
 
@@ -112,6 +114,7 @@ class ControlOptions:
             "s0": ("initial_error", "zero"),
             "dob_fins": ("commanded", "measured"),
             "surge_integral": ("always", "conditional"),
+            "allocation_units": ("rad", "deg"),
         }
         for name, allowed in choices.items():
             v = getattr(self, name)
@@ -219,7 +222,7 @@ class _TrackingController:
         self.trajectory = Sinusoid() if trajectory is None else trajectory
         self.dt = float(dt)
         self.options = options
-        self.allocator = FinAllocator(params, xi=check_xi(xi), stuck_fins=stuck_fins)
+        self.allocator = FinAllocator(params, xi=check_xi(xi), stuck_fins=stuck_fins, units=options.allocation_units)
         self.state = ControllerState()
         # constants of the hot path, as plain floats
         self._g_u = 1.0 / params.m_u
