@@ -171,3 +171,29 @@ def test_anti_windup_compensator():
     r = dc.anti_windup_rate(-2.0, -1.0, 0.5, g_u, k, th)
     a = abs(g_u * 0.5 * -1.0) + 0.5
     assert r == pytest.approx(2.0 + a / 2.0 - 1.0)
+
+
+def test_inlined_observer_rates_match_the_library_functions():
+    """The controller's hot path inlines (10)-(11) and (24)-(26); check it against observers.py."""
+    from xauv_mj import observers as ob
+    from xauv_mj.paper_model import f_q, f_u, f_w
+
+    c = make_controller("proposed")
+    m0 = _meas(z=9.5, theta=0.05, q=0.01)
+    c.reset(m0)
+    c.step(m0)
+    m1 = _meas(t=0.02, x=0.02, z=9.49, theta=0.052, q=0.012, fins=(0.01, -0.01, 0.01, -0.01))
+    cmd = c.step(m1)
+    st, d, p = c.state, c.diagnostics(), c.params
+    pp = c.trajectory.evaluate(0.02)
+    dpu, dpw = ob.eso_rates(d["u_hat"], d["w_hat"], m1.theta, pp.v_d, pp.U_d, pp.kappa, d["x_e"], d["z_e"], 1.75)
+    assert (st.dp_u, st.dp_w) == pytest.approx((dpu, dpw), rel=1e-12, abs=1e-15)
+    uh, wh = d["u_hat"], d["w_hat"]
+    u2 = uh * uh
+    tau_w = u2 * float(np.dot(p.Z_fins, cmd.fins))
+    tau_q = u2 * float(np.dot(p.M_fins, cmd.fins))
+    args = (p, m1.theta, uh, wh, m1.q)
+    assert st.dm_u == pytest.approx(ob.dob_rate(f_u(*args), cmd.thrust / p.m_u, d["d_u_hat"], 2.5), rel=1e-12)
+    assert st.dm_w == pytest.approx(ob.dob_rate(f_w(*args), tau_w / p.m_w, d["d_w_hat"], 2.5), rel=1e-12)
+    assert st.dm_q == pytest.approx(ob.dob_rate(f_q(*args), tau_q / p.I_q, d["d_q_hat"], 2.5), rel=1e-12)
+    assert d["tau_q"] == pytest.approx(tau_q, rel=1e-12)
