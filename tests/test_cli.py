@@ -74,3 +74,35 @@ def test_console_script_entry_point_runs(tmp_path):
                            "0.2", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "wrote" in proc.stdout
+
+
+def test_demo_writes_video_plot_and_log_and_says_where(tmp_path, capsys):
+    code = cli.main(["demo", "--out", str(tmp_path), "--duration", "0.4", "--width", "96", "--height", "64",
+                     "--fps", "10", "--speedup", "1", "--no-progress"])
+    assert code == 0
+    out = capsys.readouterr().out
+    names = sorted(p.name for p in tmp_path.iterdir())
+    stem = "demo_nominal_proposed_mujoco"
+    assert names == [f"{stem}.mp4", f"{stem}.npz", f"{stem}_tracking.png"]
+    for name in names:
+        assert str(tmp_path / name) in out
+    from xauv_mj.render import read_video
+
+    assert read_video(tmp_path / f"{stem}.mp4").shape == (5, 64, 96, 3)  # t = 0, 0.1, ..., 0.4 s
+    assert (tmp_path / f"{stem}_tracking.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_with_video_on_the_paper_plant(tmp_path, capsys):
+    code = cli.main(["run", "case1", "--plant", "paper", "--video", "--duration", "0.2", "--width", "64",
+                     "--height", "48", "--fps", "10", "--speedup", "1", "--out", str(tmp_path), "--no-progress"])
+    assert code == 0
+    assert (tmp_path / "case1_proposed_paper.mp4").exists()
+    assert "case1_proposed_paper.mp4" in capsys.readouterr().out
+
+
+def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):
+    code = cli.main(["run", "nominal", "--plant", "paper", "--video", "--camera", "periscope", "--duration", "0.2",
+                     "--out", str(tmp_path), "--no-progress"])
+    assert code == 2
+    assert "periscope" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

@@ -11,21 +11,25 @@ every episode.
 
 from __future__ import annotations
 
-import contextlib
-import csv
-import dataclasses
-import io
-import json
-import math
 import os
-import tempfile
-import time
-from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping, Sequence
 
-import numpy as np
+# Offscreen rendering defaults to EGL; the backend is fixed when mujoco is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
-from xauv_mj.errors import DivergenceError
+import contextlib  # noqa: E402
+import csv  # noqa: E402
+import dataclasses  # noqa: E402
+import io  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, Callable, Iterable, Mapping, Sequence  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from xauv_mj.errors import DivergenceError  # noqa: E402
 
 CONTROLLERS = ("proposed", "pid", "smc")
 PLANTS = ("mujoco", "mujoco-6dof", "paper")
