@@ -118,8 +118,6 @@ class _HydroBase:
         self.set_disturbance(disturbance)
         self.last_disturbance = (0.0, 0.0, 0.0)
         self.locked = [False, False, False, False]
-        # Fin addresses in the sparse mass matrix: diagonal entries.
-        self.adr_fin_diag = [_csr_address(model, d, d) for d in self.fin_dof]
         # Composite rigid-body properties the paper-coupling option cancels, from the model.
         hull = model.body("hull").id
         self.mass = float(model.body_subtreemass[hull])
@@ -128,6 +126,14 @@ class _HydroBase:
         self.m_u, self.m_w, self.I_q = float(p.m_u), float(p.m_w), float(p.I_q)
         self.hm = float(p.I_q) if p.fq_as_printed else 1.0
         self.G = fin_wrench_matrix(p, fins)
+
+    def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Cache the model and the data arrays the hot path reads (views stay valid for ``data``)."""
+        self._m, self._d = model, data
+        self._qpos, self._qvel = data.qpos, data.qvel
+        self._qfa, self._qfs, self._M = data.qfrc_applied, data.qfrc_smooth, data.M
+        self._act_force = data.actuator_force
+        self._xmat = data.xmat[model.body("hull").id]
 
     def set_disturbance(self, disturbance: Disturbance | None) -> None:
         """Use ``disturbance(t, u, w, q) -> (d_u, d_w, d_q)``; None or no_disturbance switch it off."""
@@ -141,6 +147,34 @@ class _HydroBase:
         self.locked = [bool(x) for x in locked]
         self.free_fins = tuple(i for i in range(4) if not self.locked[i])
         self.locked_fins = tuple(i for i in range(4) if self.locked[i])
+        free = np.array([0.0 if x else 1.0 for x in self.locked])
+        k, mi = self.fin_k, self.fin_m
+        # Elimination of the free fins: constant because each fin turns about a principal axis
+        # through its centre of mass (checked in _init_fin_coupling).
+        self._fin_g = tuple(float(v) for v in ((free / mi)[:, None] * k).ravel())
+        corr = (k.T * (free / mi)) @ k
+        self._fin_corr = tuple(float(corr[i, j]) for i, j in zip(*np.triu_indices(k.shape[1])))
+        self._fin_k = [tuple(float(v) for v in row) for row in k]
+
+    def _init_fin_coupling(self, model: mujoco.MjModel, rot_dofs: Sequence[int]) -> None:
+        """Fin-hull couplings M[fin, rot] and fin inertias M[fin, fin]; verify they are constant."""
+        data = mujoco.MjData(model)
+        rng = np.random.default_rng(0)
+        found = []
+        for trial in range(3):
+            if trial:
+                for a in self.fin_qpos:
+                    data.qpos[a] = rng.uniform(-0.5, 0.5)
+            mujoco.mj_forward(model, data)
+            Mv = data.M
+            k = np.array([[Mv[_csr_address(model, f, r)] for r in rot_dofs] for f in self.fin_dof])
+            mi = np.array([Mv[_csr_address(model, f, f)] for f in self.fin_dof])
+            found.append((k, mi))
+        for k, mi in found[1:]:
+            if not (np.allclose(k, found[0][0], rtol=1e-9, atol=1e-15) and np.allclose(mi, found[0][1], rtol=1e-12)):
+                raise ValueError("fin-hull inertia coupling varies with the fin angle: a fin's hinge "
+                                 "must be a principal axis through its centre of mass")
+        self.fin_k, self.fin_m = found[0]
 
 
 class PlanarHydrodynamics(_HydroBase):
@@ -152,7 +186,6 @@ class PlanarHydrodynamics(_HydroBase):
         self.adr_xth = _csr_address(model, 2, 0)
         self.adr_zth = _csr_address(model, 2, 1)
         self.adr_thth = _csr_address(model, 2, 2)
-        self.adr_fin_th = [_csr_address(model, d, 2) for d in self.fin_dof]
         # Added mass in body axes (u, w, q).
         self.a_u, self.a_w, self.a_q = -p.X_udot, -p.Z_wdot, -p.M_qdot
         self.a_uq = self.a_wq = 0.0
@@ -172,39 +205,46 @@ class PlanarHydrodynamics(_HydroBase):
             c_uq = float(Mv[self.adr_xth])  # at theta = 0 body and generalized axes coincide
             c_wq = float(Mv[self.adr_zth])
             self.a_uq, self.a_wq = -c_uq, -c_wq
+        self._init_fin_coupling(model, [2])
         self.set_locked([False] * 4)
-        zs, ms = p.Z_uud, p.M_uud
-        self.Z1, self.Z2, self.Z3, self.Z4 = (float(v) for v in zs)
-        self.M1, self.M2, self.M3, self.M4 = (float(v) for v in ms)
+        self._coef = tuple(
+            float(v)
+            for v in (
+                p.X_uu, p.X_wq, p.X_qq, p.Z_ww, p.Z_qq, p.Z_uq, p.Z_uw,
+                p.M_ww, p.M_qq, p.M_uq, p.M_uw, self.hm, p.x_b, p.z_b, p.B,
+                *p.Z_uud, *p.M_uud,
+                self.a_u, self.a_w, self.a_q, self.a_uq, self.a_wq, self.mass,
+            )
+        )
 
-    def apply(self, d: mujoco.MjData, m: mujoco.MjModel) -> None:
-        """Write this step's hydrodynamic generalized forces into d.qfrc_applied.
+    def apply(self) -> None:
+        """Write this step's hydrodynamic generalized forces into qfrc_applied of the bound data.
 
-        Call after mj_step1 and mj_fwdActuation, before mj_step2.
+        Call after mj_step1 (or fwdPosition + fwdVelocity) and mj_fwdActuation, before mj_step2.
         """
-        p = self.p
-        _, _, th, d1, d2, d3, d4 = d.qpos.tolist()
-        xd, zd, q, _, _, _, _ = d.qvel.tolist()
+        (Xuu, Xwq, Xqq, Zww, Zqq, Zuq, Zuw, Mww, Mqq, Muq, Muw, hm, xb, zb, B,
+         Z1, Z2, Z3, Z4, M1, M2, M3, M4, au, aw, aq, auq, awq, mass) = self._coef
+        _, _, th, d1, d2, d3, d4 = self._qpos.tolist()
+        xd, zd, q, _, _, _, _ = self._qvel.tolist()
         c = math.cos(th)
         s = math.sin(th)
         u = c * xd - s * zd
         w = s * xd + c * zd
         u2 = u * u
-        B = self.B
-        au, aw, aq, auq, awq = self.a_u, self.a_w, self.a_q, self.a_uq, self.a_wq
         # Eq. (2) loads MuJoCo does not make, plus b = -M_A Jdot qvel (body axes).
-        X = p.X_uu * u * abs(u) + p.X_wq * w * q + p.X_qq * q * q + B * s + au * q * w
+        X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + B * s + au * q * w
         Z = (
-            p.Z_ww * w * abs(w) + p.Z_qq * q * abs(q) + p.Z_uq * u * q + p.Z_uw * u * w - B * c
-            + u2 * (self.Z1 * d1 + self.Z2 * d2 + self.Z3 * d3 + self.Z4 * d4)
+            Zww * w * abs(w) + Zqq * q * abs(q) + Zuq * u * q + Zuw * u * w - B * c
+            + u2 * (Z1 * d1 + Z2 * d2 + Z3 * d3 + Z4 * d4)
             - aw * q * u
         )
         M = (
-            self.hm * (p.M_ww * w * abs(w) + p.M_qq * q * abs(q) + p.M_uq * u * q + p.M_uw * u * w)
-            + B * (p.z_b * s + p.x_b * c)
-            + u2 * (self.M1 * d1 + self.M2 * d2 + self.M3 * d3 + self.M4 * d4)
+            hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
+            + B * (zb * s + xb * c)
+            + u2 * (M1 * d1 + M2 * d2 + M3 * d3 + M4 * d4)
             + (auq * w - awq * u) * q
         )
+        d = self._d
         if self.disturbance is not None:
             du, dw, dq = self.disturbance(d.time, u, w, q)
             self.last_disturbance = (du, dw, dq)
@@ -213,23 +253,18 @@ class PlanarHydrodynamics(_HydroBase):
             M += dq * self.I_q
         gx = c * X + s * Z
         gz = c * Z - s * X
-        qfa = d.qfrc_applied
+        qfa = self._qfa
         qfa[0] = gx
         qfa[1] = gz
         qfa[2] = M
         for i in self.locked_fins:
             qfa[3 + i] = 0.0
-        mujoco.mj_fwdAcceleration(m, d)
-        y = d.qfrc_smooth.tolist()
-        Mv = d.M.tolist()
-        mass = self.mass
-        S = Mv[self.adr_thth]
-        r = y[2]
-        for i in self.free_fins:
-            k = Mv[self.adr_fin_th[i]]
-            mi = Mv[self.adr_fin_diag[i]]
-            S -= k * k / mi
-            r -= k * y[3 + i] / mi
+        mujoco.mj_fwdAcceleration(self._m, d)
+        y = self._qfs.tolist()
+        Mv = self._M.tolist()
+        g1, g2, g3, g4 = self._fin_g
+        S = Mv[self.adr_thth] - self._fin_corr[0]
+        r = y[2] - (g1 * y[3] + g2 * y[4] + g3 * y[5] + g4 * y[6])
         mxth = Mv[self.adr_xth]
         mzth = Mv[self.adr_zth]
         # (S_b + M_A) nu = J r in body axes; translational block diagonal -> arrowhead solve.
@@ -249,7 +284,7 @@ class PlanarHydrodynamics(_HydroBase):
         qfa[1] = gz - (c * Aw - s * Au)
         qfa[2] = M - Aq
         for i in self.locked_fins:
-            qfa[3 + i] = Mv[self.adr_fin_th[i]] * nq - y[3 + i]
+            qfa[3 + i] = self._fin_k[i][0] * nq - y[3 + i]
         if not (abs(nq) < 1e8 and abs(nu) < 1e8 and abs(nw) < 1e8):
             raise FloatingPointError(f"hydrodynamic accelerations diverged: {nu!r}, {nw!r}, {nq!r}")
 
@@ -314,25 +349,47 @@ class FreeHydrodynamics(_HydroBase):
         Sx = np.array([[0.0, -r_c[2], r_c[1]], [r_c[2], 0.0, -r_c[0]], [-r_c[1], r_c[0], 0.0]])
         C = -m * Sx + MAm[:3, 3:]
         D = np.array([m + MAm[0, 0], m + MAm[1, 1], m + MAm[2, 2]])
-        self.C = C.tolist()
-        self.Dinv = (1.0 / D).tolist()
-        self.CtDC = (C.T @ np.diag(1.0 / D) @ C).tolist()
-        self.MA_l = np.diag(MAm[:3, :3]).tolist()
-        self.MA_lr = MAm[:3, 3:].tolist()
-        self.MA_rr = MAm[3:, 3:].tolist()
         self.adr_rr = [[_csr_address(model, 3 + i, 3 + j) for j in range(3)] for i in range(3)]
-        self.adr_fin_rot = [[_csr_address(model, d, 3 + j) for j in range(3)] for d in self.fin_dof]
-        self.Gm = [[float(self.G[i, k]) for k in range(4)] for i in range(6)]
-        self.thrust_max = float(p.thrust_max)
+        self.prop_k = float(lat.prop_roll_torque / p.thrust_max)  # roll torque per newton of thrust
+        self._init_fin_coupling(model, [3, 4, 5])
         self.set_locked([False] * 4)
+        # Every constant of the hot path in one flat tuple, unpacked into locals per step.
+        CtDC = C.T @ np.diag(1.0 / D) @ C
+        self._coef = tuple(
+            float(v)
+            for v in (
+                p.X_uu, p.X_wq, p.X_qq, lat.X_vr, lat.X_rr,
+                lat.Y_vv, lat.Y_rr, lat.Y_uv, lat.Y_ur,
+                p.Z_ww, p.Z_qq, p.Z_uq, p.Z_uw,
+                lat.K_pp, self.prop_k,
+                self.hm, p.M_ww, p.M_qq, p.M_uq, p.M_uw,
+                lat.N_vv, lat.N_rr, lat.N_uv, lat.N_ur,
+                self.B, p.x_b, p.z_b,
+                *self.G[1:, :].ravel(),  # Y, Z, K, M, N rows per unit u^2 delta (X row is zero)
+                *(1.0 / D),
+                *C.ravel(),
+                *MAm[3:, 3:][np.triu_indices(3)],  # rr block: 11 12 13 22 23 33
+                *CtDC[np.triu_indices(3)],
+                *np.diag(MAm[:3, :3]),
+                *MAm[:3, 3:].ravel(),
+            )
+        )
+        self._adr = tuple(self.adr_rr[i][j] for i, j in ((0, 0), (1, 1), (2, 2), (1, 0), (2, 0), (2, 1)))
 
-    def apply(self, d: mujoco.MjData, m: mujoco.MjModel) -> None:
-        """Write this step's hydrodynamic generalized forces into d.qfrc_applied (after
-        mj_step1 and mj_fwdActuation, before mj_step2)."""
-        p, lat = self.p, self.lat
-        qp = d.qpos.tolist()
-        qv = d.qvel.tolist()
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = d.xmat[self.hull].tolist()
+    def apply(self) -> None:
+        """Write this step's hydrodynamic generalized forces into qfrc_applied of the bound data
+        (after mj_step1 and mj_fwdActuation, before mj_step2)."""
+        (Xuu, Xwq, Xqq, Xvr, Xrr, Yvv, Yrr, Yuv, Yur, Zww, Zqq, Zuq, Zuw, Kpp, Kprop,
+         hm, Mww, Mqq, Muq, Muw, Nvv, Nrr, Nuv, Nur, B, xb, zb,
+         gy1, gy2, gy3, gy4, gz1, gz2, gz3, gz4, gk1, gk2, gk3, gk4, gm1, gm2, gm3, gm4,
+         gn1, gn2, gn3, gn4,
+         Di1, Di2, Di3, C11, C12, C13, C21, C22, C23, C31, C32, C33,
+         R11, R12, R13, R22, R23, R33, X11, X12, X13, X22, X23, X33,
+         ml1, ml2, ml3, L11, L12, L13, L21, L22, L23, L31, L32, L33) = self._coef
+        d = self._d
+        qp = self._qpos.tolist()
+        qv = self._qvel.tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat.tolist()
         vx, vy, vz, wx, wy, wz = qv[0], qv[1], qv[2], qv[3], qv[4], qv[5]
         vbx = r00 * vx + r10 * vy + r20 * vz
         vby = r01 * vx + r11 * vy + r21 * vz
@@ -341,23 +398,16 @@ class FreeHydrodynamics(_HydroBase):
         u, v, w, pp, q, r = vbx, -vby, -vbz, wx, -wy, -wz
         d1, d2, d3, d4 = qp[7], qp[8], qp[9], qp[10]
         u2 = u * u
-        G = self.Gm
-        fY = u2 * (G[1][0] * d1 + G[1][1] * d2 + G[1][2] * d3 + G[1][3] * d4)
-        fZ = u2 * (G[2][0] * d1 + G[2][1] * d2 + G[2][2] * d3 + G[2][3] * d4)
-        fK = u2 * (G[3][0] * d1 + G[3][1] * d2 + G[3][2] * d3 + G[3][3] * d4)
-        fM = u2 * (G[4][0] * d1 + G[4][1] * d2 + G[4][2] * d3 + G[4][3] * d4)
-        fN = u2 * (G[5][0] * d1 + G[5][1] * d2 + G[5][2] * d3 + G[5][3] * d4)
-        B = self.B
         bx, by, bz = B * r20, -B * r21, -B * r22  # buoyancy, paper body axes
-        X = p.X_uu * u * abs(u) + p.X_wq * w * q + p.X_qq * q * q + lat.X_vr * v * r + lat.X_rr * r * r + bx
-        Y = lat.Y_vv * v * abs(v) + lat.Y_rr * r * abs(r) + lat.Y_uv * u * v + lat.Y_ur * u * r + fY + by
-        Z = p.Z_ww * w * abs(w) + p.Z_qq * q * abs(q) + p.Z_uq * u * q + p.Z_uw * u * w + fZ + bz
-        K = lat.K_pp * pp * abs(pp) + lat.prop_roll_torque * d.actuator_force[0] / self.thrust_max + fK - p.z_b * by
+        X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + Xvr * v * r + Xrr * r * r + bx
+        Y = Yvv * v * abs(v) + Yrr * r * abs(r) + Yuv * u * v + Yur * u * r + by + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
+        Z = Zww * w * abs(w) + Zqq * q * abs(q) + Zuq * u * q + Zuw * u * w + bz + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
+        K = Kpp * pp * abs(pp) + Kprop * self._act_force[0] - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
         M = (
-            self.hm * (p.M_ww * w * abs(w) + p.M_qq * q * abs(q) + p.M_uq * u * q + p.M_uw * u * w)
-            + fM + p.z_b * bx - p.x_b * bz
+            hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
+            + zb * bx - xb * bz + u2 * (gm1 * d1 + gm2 * d2 + gm3 * d3 + gm4 * d4)
         )
-        N = lat.N_vv * v * abs(v) + lat.N_rr * r * abs(r) + lat.N_uv * u * v + lat.N_ur * u * r + fN + p.x_b * by
+        N = Nvv * v * abs(v) + Nrr * r * abs(r) + Nuv * u * v + Nur * u * r + xb * by + u2 * (gn1 * d1 + gn2 * d2 + gn3 * d3 + gn4 * d4)
         if self.disturbance is not None:
             du, dw, dq = self.disturbance(d.time, u, w, q)
             self.last_disturbance = (du, dw, dq)
@@ -365,95 +415,79 @@ class FreeHydrodynamics(_HydroBase):
             Z += dw * self.m_w
             M += dq * self.I_q
         # To MuJoCo body axes, plus b = -M_A c with c = (-omega x v_b, 0) (body-frame derivative).
-        cx = -(wy * vbz - wz * vby)
-        cy = -(wz * vbx - wx * vbz)
-        cz = -(wx * vby - wy * vbx)
-        ml = self.MA_l
-        lr = self.MA_lr
-        Fx = X - ml[0] * cx
-        Fy = -Y - ml[1] * cy
-        Fz = -Z - ml[2] * cz
-        Tx = K - (lr[0][0] * cx + lr[1][0] * cy + lr[2][0] * cz)
-        Ty = -M - (lr[0][1] * cx + lr[1][1] * cy + lr[2][1] * cz)
-        Tz = -N - (lr[0][2] * cx + lr[1][2] * cy + lr[2][2] * cz)
+        cx = wz * vby - wy * vbz
+        cy = wx * vbz - wz * vbx
+        cz = wy * vbx - wx * vby
+        Fx = X - ml1 * cx
+        Fy = -Y - ml2 * cy
+        Fz = -Z - ml3 * cz
+        Tx = K - (L11 * cx + L21 * cy + L31 * cz)
+        Ty = -M - (L12 * cx + L22 * cy + L32 * cz)
+        Tz = -N - (L13 * cx + L23 * cy + L33 * cz)
         gx = r00 * Fx + r01 * Fy + r02 * Fz
         gy = r10 * Fx + r11 * Fy + r12 * Fz
         gz = r20 * Fx + r21 * Fy + r22 * Fz
-        qfa = d.qfrc_applied
-        qfa[0] = gx
-        qfa[1] = gy
-        qfa[2] = gz
-        qfa[3] = Tx
-        qfa[4] = Ty
-        qfa[5] = Tz
+        qfa = self._qfa
+        qfa[0:6] = (gx, gy, gz, Tx, Ty, Tz)
         for i in self.locked_fins:
             qfa[6 + i] = 0.0
-        mujoco.mj_fwdAcceleration(m, d)
-        y = d.qfrc_smooth.tolist()
-        Mv = d.M.tolist()
-        a = self.adr_rr
-        h11, h22, h33 = Mv[a[0][0]], Mv[a[1][1]], Mv[a[2][2]]
-        h12, h13, h23 = Mv[a[1][0]], Mv[a[2][0]], Mv[a[2][1]]
-        s1, s2, s3 = y[3], y[4], y[5]
-        for i in self.free_fins:
-            af = self.adr_fin_rot[i]
-            k1, k2, k3 = Mv[af[0]], Mv[af[1]], Mv[af[2]]
-            inv = 1.0 / Mv[self.adr_fin_diag[i]]
-            yi = y[6 + i] * inv
-            h11 -= k1 * k1 * inv
-            h22 -= k2 * k2 * inv
-            h33 -= k3 * k3 * inv
-            h12 -= k1 * k2 * inv
-            h13 -= k1 * k3 * inv
-            h23 -= k2 * k3 * inv
-            s1 -= k1 * yi
-            s2 -= k2 * yi
-            s3 -= k3 * yi
+        mujoco.mj_fwdAcceleration(self._m, d)
+        y = self._qfs.tolist()
+        Mv = self._M.tolist()
+        a11, a22, a33, a12, a13, a23 = self._adr
+        f11, f12, f13, f22, f23, f33 = self._fin_corr
+        h11, h22, h33 = Mv[a11] - f11, Mv[a22] - f22, Mv[a33] - f33
+        h12, h13, h23 = Mv[a12] - f12, Mv[a13] - f13, Mv[a23] - f23
+        g11, g12, g13, g21, g22, g23, g31, g32, g33, g41, g42, g43 = self._fin_g
+        y6, y7, y8, y9 = y[6], y[7], y[8], y[9]
+        s1 = y[3] - (g11 * y6 + g21 * y7 + g31 * y8 + g41 * y9)
+        s2 = y[4] - (g12 * y6 + g22 * y7 + g32 * y8 + g42 * y9)
+        s3 = y[5] - (g13 * y6 + g23 * y7 + g33 * y8 + g43 * y9)
         # Body-frame translational right-hand side.
         y0, y1, y2 = y[0], y[1], y[2]
-        l1 = r00 * y0 + r10 * y1 + r20 * y2
-        l2 = r01 * y0 + r11 * y1 + r21 * y2
-        l3 = r02 * y0 + r12 * y1 + r22 * y2
+        e1 = (r00 * y0 + r10 * y1 + r20 * y2) * Di1
+        e2 = (r01 * y0 + r11 * y1 + r21 * y2) * Di2
+        e3 = (r02 * y0 + r12 * y1 + r22 * y2) * Di3
         # Rotational Schur system (K_rr - C^T D^-1 C) nu_rot = s - C^T D^-1 l.
-        C, Di, X3, R3 = self.C, self.Dinv, self.CtDC, self.MA_rr
-        e1, e2, e3 = l1 * Di[0], l2 * Di[1], l3 * Di[2]
-        s1 -= C[0][0] * e1 + C[1][0] * e2 + C[2][0] * e3
-        s2 -= C[0][1] * e1 + C[1][1] * e2 + C[2][1] * e3
-        s3 -= C[0][2] * e1 + C[1][2] * e2 + C[2][2] * e3
-        a11 = h11 + R3[0][0] - X3[0][0]
-        a22 = h22 + R3[1][1] - X3[1][1]
-        a33 = h33 + R3[2][2] - X3[2][2]
-        a12 = h12 + R3[0][1] - X3[0][1]
-        a13 = h13 + R3[0][2] - X3[0][2]
-        a23 = h23 + R3[1][2] - X3[1][2]
+        s1 -= C11 * e1 + C21 * e2 + C31 * e3
+        s2 -= C12 * e1 + C22 * e2 + C32 * e3
+        s3 -= C13 * e1 + C23 * e2 + C33 * e3
+        a11 = h11 + R11 - X11
+        a22 = h22 + R22 - X22
+        a33 = h33 + R33 - X33
+        a12 = h12 + R12 - X12
+        a13 = h13 + R13 - X13
+        a23 = h23 + R23 - X23
         c11 = a22 * a33 - a23 * a23
         c12 = a13 * a23 - a12 * a33
         c13 = a12 * a23 - a13 * a22
         c22 = a11 * a33 - a13 * a13
         c23 = a12 * a13 - a11 * a23
         c33 = a11 * a22 - a12 * a12
-        det = a11 * c11 + a12 * c12 + a13 * c13
-        o1 = (c11 * s1 + c12 * s2 + c13 * s3) / det
-        o2 = (c12 * s1 + c22 * s2 + c23 * s3) / det
-        o3 = (c13 * s1 + c23 * s2 + c33 * s3) / det
-        n1 = (l1 - (C[0][0] * o1 + C[0][1] * o2 + C[0][2] * o3)) * Di[0]
-        n2 = (l2 - (C[1][0] * o1 + C[1][1] * o2 + C[1][2] * o3)) * Di[1]
-        n3 = (l3 - (C[2][0] * o1 + C[2][1] * o2 + C[2][2] * o3)) * Di[2]
+        idet = 1.0 / (a11 * c11 + a12 * c12 + a13 * c13)
+        o1 = (c11 * s1 + c12 * s2 + c13 * s3) * idet
+        o2 = (c12 * s1 + c22 * s2 + c23 * s3) * idet
+        o3 = (c13 * s1 + c23 * s2 + c33 * s3) * idet
+        n1 = e1 - (C11 * o1 + C12 * o2 + C13 * o3) * Di1
+        n2 = e2 - (C21 * o1 + C22 * o2 + C23 * o3) * Di2
+        n3 = e3 - (C31 * o1 + C32 * o2 + C33 * o3) * Di3
         # Added-mass force M_A nu in body axes, then to generalized coordinates.
-        A1 = ml[0] * n1 + lr[0][0] * o1 + lr[0][1] * o2 + lr[0][2] * o3
-        A2 = ml[1] * n2 + lr[1][0] * o1 + lr[1][1] * o2 + lr[1][2] * o3
-        A3 = ml[2] * n3 + lr[2][0] * o1 + lr[2][1] * o2 + lr[2][2] * o3
-        A4 = lr[0][0] * n1 + lr[1][0] * n2 + lr[2][0] * n3 + R3[0][0] * o1 + R3[0][1] * o2 + R3[0][2] * o3
-        A5 = lr[0][1] * n1 + lr[1][1] * n2 + lr[2][1] * n3 + R3[1][0] * o1 + R3[1][1] * o2 + R3[1][2] * o3
-        A6 = lr[0][2] * n1 + lr[1][2] * n2 + lr[2][2] * n3 + R3[2][0] * o1 + R3[2][1] * o2 + R3[2][2] * o3
-        qfa[0] = gx - (r00 * A1 + r01 * A2 + r02 * A3)
-        qfa[1] = gy - (r10 * A1 + r11 * A2 + r12 * A3)
-        qfa[2] = gz - (r20 * A1 + r21 * A2 + r22 * A3)
-        qfa[3] = Tx - A4
-        qfa[4] = Ty - A5
-        qfa[5] = Tz - A6
+        A1 = ml1 * n1 + L11 * o1 + L12 * o2 + L13 * o3
+        A2 = ml2 * n2 + L21 * o1 + L22 * o2 + L23 * o3
+        A3 = ml3 * n3 + L31 * o1 + L32 * o2 + L33 * o3
+        A4 = L11 * n1 + L21 * n2 + L31 * n3 + R11 * o1 + R12 * o2 + R13 * o3
+        A5 = L12 * n1 + L22 * n2 + L32 * n3 + R12 * o1 + R22 * o2 + R23 * o3
+        A6 = L13 * n1 + L23 * n2 + L33 * n3 + R13 * o1 + R23 * o2 + R33 * o3
+        qfa[0:6] = (
+            gx - (r00 * A1 + r01 * A2 + r02 * A3),
+            gy - (r10 * A1 + r11 * A2 + r12 * A3),
+            gz - (r20 * A1 + r21 * A2 + r22 * A3),
+            Tx - A4,
+            Ty - A5,
+            Tz - A6,
+        )
         for i in self.locked_fins:
-            af = self.adr_fin_rot[i]
-            qfa[6 + i] = Mv[af[0]] * o1 + Mv[af[1]] * o2 + Mv[af[2]] * o3 - y[6 + i]
+            k1, k2, k3 = self._fin_k[i]
+            qfa[6 + i] = k1 * o1 + k2 * o2 + k3 * o3 - y[6 + i]
         if not (abs(o1) + abs(o2) + abs(o3) + abs(n1) + abs(n2) + abs(n3) < 1e8):
             raise FloatingPointError(f"hydrodynamic accelerations diverged: {(n1, n2, n3, o1, o2, o3)!r}")

@@ -245,6 +245,8 @@ class AUVPhysics(dm_mujoco.Physics):
     """dm_control Physics of the AUV whose step() applies eq. (2)'s loads in every physics step."""
 
     _hydro = None
+    _sync = True  # data.qvel is the synchronous v(t) (True) or the leapfrog v(t + h/2)
+    _last_ctrl: list = []
 
     def _configure(
         self,
@@ -275,6 +277,7 @@ class AUVPhysics(dm_mujoco.Physics):
             self._hydro = PlanarHydrodynamics(m, params, fins, disturbance, paper_coupling)
         else:
             self._hydro = FreeHydrodynamics(m, params, lateral, fins, disturbance, paper_coupling)
+        self._hydro.bind(m, self.data.ptr)
         self._fin_qpos = list(self._hydro.fin_qpos)
         self._fin_dof = list(self._hydro.fin_dof)
         self._fin_max = float(params.fin_max)
@@ -304,9 +307,10 @@ class AUVPhysics(dm_mujoco.Physics):
         self._stuck = _check_stuck(stuck_fins, self._fin_max)
         locked = [self.ideal_fins or (i + 1) in self._stuck for i in range(4)]
         self._hydro.set_locked(locked)
-        if any(locked):
-            self._hold_fins()
-            mujoco.mj_forward(self.model.ptr, self.data.ptr)
+        if any(locked) and self._hold_fins():
+            if not self._sync:
+                self.data.qvel[:] = self.velocity_now()  # forward() takes qvel as v(t)
+            self.forward()
 
     def stuck_fins(self) -> dict[int, float]:
         """The stuck fins {number: angle rad}."""
@@ -366,32 +370,69 @@ class AUVPhysics(dm_mujoco.Physics):
     def step(self, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps, applying the hydrodynamics in each.
 
-        As dm_control's legacy stepping, it assumes mj_step1's quantities are current (reset_context,
-        forward() and the setters here ensure that) and leaves them current at the end.
+        Integration: MuJoCo's semi-implicit Euler read as leapfrog. After a step, ``data.qvel``
+        holds the half-step velocity v(t + h/2); every velocity-dependent force (MuJoCo's Coriolis
+        terms, the servo damping and all hydrodynamics) is evaluated at the synchronous
+        v(t) = qvel + (h/2) qacc_prev, which makes the scheme second-order accurate at the cost of
+        one extra mj_fwdVelocity. A state set through set_planar_state, forward() or reset holds
+        v(t) itself; its first step takes the half kick. The read-outs report v(t).
+
+        As dm_control's legacy stepping, it assumes position- and velocity-dependent quantities
+        are current (reset_context, forward() and the setters here ensure it) and leaves them
+        current at the end.
         """
         m, d = self.model.ptr, self.data.ptr
         hydro = self._hydro
         locked = bool(hydro.locked_fins)
+        qvel, qacc = d.qvel, d.qacc
+        h2 = 0.5 * m.opt.timestep
+        ctrl = d.ctrl.tolist()
+        # A control that changed since the last step jumps at this step's start, mid-way through
+        # the leapfrog kick: that kick then takes half the old and half the new acceleration.
+        a_old = qacc.copy() if (ctrl != self._last_ctrl and not self._sync) else None
+        self._last_ctrl = ctrl
         try:
             with self.check_invalid_state():
                 if locked and self._hold_fins():
-                    mujoco.mj_step1(m, d)
+                    mujoco.mj_fwdPosition(m, d)
+                    mujoco.mj_fwdVelocity(m, d)
                 for _ in range(nstep):
-                    mujoco.mj_fwdActuation(m, d)
-                    hydro.apply(d, m)
-                    mujoco.mj_step2(m, d)
+                    if self._sync:
+                        mujoco.mj_fwdActuation(m, d)
+                        hydro.apply()
+                        mujoco.mj_step2(m, d)
+                        mujoco.mju_addToScl(qvel, qacc, -h2)  # leapfrog's first half kick
+                        self._sync = False
+                    else:
+                        mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
+                        mujoco.mj_fwdVelocity(m, d)
+                        mujoco.mj_fwdActuation(m, d)
+                        hydro.apply()
+                        mujoco.mju_addToScl(qvel, qacc, -h2)
+                        mujoco.mj_step2(m, d)
+                        if a_old is not None:
+                            mujoco.mju_addToScl(qvel, a_old, h2)
+                            mujoco.mju_addToScl(qvel, qacc, -h2)
+                            a_old = None
                     if locked:
                         self._hold_fins()
-                    mujoco.mj_step1(m, d)
+                    mujoco.mj_fwdPosition(m, d)
+                mujoco.mj_fwdVelocity(m, d)
         except FloatingPointError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
         except DivergenceError:
             raise
         except PhysicsError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
-        qv = d.qvel
-        if not (np.all(np.isfinite(qv)) and float(np.max(np.abs(qv))) < 1e4):
-            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qv}")
+        if not (np.all(np.isfinite(qvel)) and float(np.max(np.abs(qvel))) < 1e4 and np.all(np.isfinite(d.qpos))):
+            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qvel}")
+
+    def velocity_now(self) -> np.ndarray:
+        """Generalized velocity at the current time, v(t) (data.qvel is v(t + h/2), see step())."""
+        d = self.data
+        if self._sync:
+            return d.qvel.copy()
+        return d.qvel + (0.5 * self.model.opt.timestep) * d.qacc
 
     # Read-outs, paper frame.
     def position(self) -> np.ndarray:
@@ -424,7 +465,7 @@ class AUVPhysics(dm_mujoco.Physics):
 
     def body_velocity(self) -> np.ndarray:
         """(u, v, w, p, q, r) in the paper body frame (m/s, rad/s); v, p, r are 0 in planar."""
-        qv = self.data.qvel
+        qv = self.velocity_now()
         if self.config == "planar":
             u, w = frames.planar_velocity_to_body(float(self.data.qpos[2]), float(qv[0]), float(qv[1]))
             return np.array([u, 0.0, w, 0.0, float(qv[2]), 0.0])
@@ -437,9 +478,10 @@ class AUVPhysics(dm_mujoco.Physics):
 
     def pitch_rate(self) -> float:
         """Body pitch rate q, rad/s (paper frame)."""
+        qv = self.velocity_now()
         if self.config == "planar":
-            return float(self.data.qvel[2])
-        return float(-self.data.qvel[4])
+            return float(qv[2])
+        return float(-qv[4])
 
     def fin_angles(self) -> np.ndarray:
         """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention."""
@@ -457,7 +499,7 @@ class AUVPhysics(dm_mujoco.Physics):
     def planar_state(self) -> np.ndarray:
         """[x, z, theta, u, w, q] as xauv_mj.paper_model.STATE_NAMES (paper frame)."""
         if self.config == "planar":
-            qp, qv = self.data.qpos, self.data.qvel
+            qp, qv = self.data.qpos, self.velocity_now()
             th = float(qp[2])
             u, w = frames.planar_velocity_to_body(th, float(qv[0]), float(qv[1]))
             return np.array([qp[0], qp[1], th, u, w, qv[2]])
@@ -486,12 +528,11 @@ class AUVPhysics(dm_mujoco.Physics):
             mujoco.mju_quat2Mat(R, quat)
             qv[0:3] = R.reshape(3, 3) @ np.array(frames.flip((u, 0.0, w)))
             qv[3:6] = frames.flip((0.0, q, 0.0))
-        if self._hydro.locked_fins:
-            self._hold_fins()
-        mujoco.mj_forward(self.model.ptr, self.data.ptr)
+        self.forward()
 
     def forward(self) -> None:
-        """mj_forward with locked fins put at their angles first."""
+        """mj_forward with locked fins put at their angles first; data.qvel is taken as v(t)."""
         if self._hydro is not None and self._hydro.locked_fins:
             self._hold_fins()
+        self._sync = True
         super().forward()
