@@ -172,12 +172,11 @@ class TrackingTask(control.Task):
         return math.sqrt(e2)
 
     def get_reward(self, physics) -> float:
+        """``rewards.tolerance`` of the position error: 1 inside _REWARD_BOUND, 0.1 one margin beyond."""
+        e = self.position_error(physics)
+        if e <= _REWARD_BOUND:
+            return 1.0  # tolerance() is exactly 1 in bounds; skipping its numpy calls saves ~8 us a step
         return float(
-            rewards.tolerance(
-                self.position_error(physics),
-                bounds=(0.0, _REWARD_BOUND),
-                margin=_REWARD_MARGIN,
-                sigmoid="gaussian",
-                value_at_margin=0.1,
-            )
+            rewards.tolerance(e, bounds=(0.0, _REWARD_BOUND), margin=_REWARD_MARGIN, sigmoid="gaussian",
+                              value_at_margin=0.1)
         )

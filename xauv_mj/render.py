@@ -89,10 +89,11 @@ class SceneRenderer:
     model, data : the ``mujoco.MjModel`` / ``MjData`` to draw (for dm_control physics: ``physics.model.ptr``).
     width, height : pixels; must fit the model's offscreen buffer (``visual/global offwidth, offheight``).
     camera : a camera name of the model, or ``'follow'`` for a free camera aimed with :meth:`look_at`.
+    samples : multisample anti-aliasing samples of the offscreen buffer; None keeps the model's.
     """
 
     def __init__(self, model, data, width: int = 640, height: int = 480, camera: str = _TRACK_CAMERA,
-                 max_extra_geoms: int = 1500):
+                 max_extra_geoms: int = 1500, samples: int | None = 0):
         if not (isinstance(width, int) and isinstance(height, int) and width > 0 and height > 0):
             raise ValueError(f"frame size must be positive integers, got {width!r} x {height!r}")
         offw, offh = model.vis.global_.offwidth, model.vis.global_.offheight
@@ -101,7 +102,15 @@ class SceneRenderer:
         self.model, self.data = model, data
         self.width, self.height = width, height
         self._ctx, self.backend = make_gl_context(width, height)
-        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        # Multisampling multiplies the fragment work of a software renderer (4 samples: 2.2x the
+        # frame time here); the offscreen buffer takes the model's setting when the context is made.
+        saved = int(model.vis.quality.offsamples)
+        if samples is not None:
+            model.vis.quality.offsamples = int(samples)
+        try:
+            self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        finally:
+            model.vis.quality.offsamples = saved
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._scene = mujoco.MjvScene(model, maxgeom=model.ngeom + max_extra_geoms + 100)
         self._opt = mujoco.MjvOption()
@@ -240,6 +249,7 @@ class VideoOptions:
     camera: str = _FOLLOW_CAMERA  # 'follow' (free camera on the hull, from starboard) or an MJCF camera name
     crf: float = 23.0  # h264 quality
     fin_inset: bool = True  # a close-up of the deflecting fins in the bottom-right corner
+    samples: int = 0  # multisample anti-aliasing; 0 halves the frame time on a software renderer
 
     def __post_init__(self):
         for name in ("width", "height"):
@@ -401,7 +411,7 @@ class EpisodeVideo:
             physics = self._puppet.physics
         self.physics = physics
         self.renderer = SceneRenderer(physics.model.ptr, physics.data.ptr, options.width, options.height,
-                                      options.camera)
+                                      options.camera, samples=options.samples)
         self._hull = physics.model.name2id(_HULL_BODY, "body")
         self._trail: list[np.ndarray] = []
         self._next = 0.0
