@@ -85,6 +85,7 @@ class TrackingTask(control.Task):
         )
         self.last_action = [0.0] * 5
         self._ctrl = None  # MuJoCo's data.ctrl, set per episode
+        self._ref_memo = (math.nan, (math.nan, math.nan))  # (t, reference at t)
 
     @property
     def random(self) -> np.random.RandomState:
@@ -136,8 +137,13 @@ class TrackingTask(control.Task):
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""
+        memo = self._ref_memo
+        if memo[0] == t:  # the reference is a function of t alone; reward and observation share it
+            return memo[1]
         x_d, z_d = self.trajectory.reference(t)
-        return float(x_d), float(z_d)
+        ref = (float(x_d), float(z_d))
+        self._ref_memo = (t, ref)
+        return ref
 
     def _readout(self, physics):
         """(t, (x, y, z), (x_d, z_d)) of the current state."""

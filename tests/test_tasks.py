@@ -5,6 +5,7 @@ import unittest
 
 import numpy as np
 import pytest
+from dm_control.utils import rewards
 from dm_env import test_utils
 
 from xauv_mj import tasks
@@ -210,6 +211,11 @@ def test_reward_is_one_on_the_reference_and_falls_off():
     margin = HullGeometry().length
     phys.set_planar_state([0.0, 10.0 + 0.05 + margin, 0.0, 1.0, 0.0, 0.0])  # one hull length beyond the bound
     assert env.task.get_reward(phys) == pytest.approx(0.1, abs=1e-9)  # tolerance()'s value_at_margin
+    # Everywhere it is dm_control's tolerance of the position error (the in-bounds shortcut included).
+    for dz in (0.0, 0.03, 0.05, 0.0500001, 0.2, 1.0, 5.0):
+        phys.set_planar_state([0.0, 10.0 + dz, 0.0, 1.0, 0.0, 0.0])
+        expected = rewards.tolerance(dz, bounds=(0.0, 0.05), margin=margin, sigmoid="gaussian", value_at_margin=0.1)
+        assert env.task.get_reward(phys) == pytest.approx(float(expected), abs=1e-15)
 
 
 class PaperEnvironmentConformance(test_utils.EnvironmentTestMixin, unittest.TestCase):
