@@ -120,7 +120,7 @@ def test_same_seed_same_observations_and_seeds_matter_for_random_start(domain):
     assert not np.allclose(a, c)
 
 
-@pytest.mark.parametrize("domain", ["paper", "planar"])
+@pytest.mark.parametrize("domain", ["paper", "planar", "free"])
 def test_stuck_fin_ignores_its_command(domain):
     env = _load(domain, "case6", time_limit=1.0)  # fin 1 stuck at 20 deg
     steps = _rollout(env, [np.array([3.0, -0.5, 0.2, -0.2, 0.2])] * 100)
@@ -144,13 +144,23 @@ def test_paper_domain_is_the_paper_model_with_disturbance_each_step():
     np.testing.assert_allclose(got, ref.states[::2, :2], atol=1e-12)
 
 
-def test_disturbance_changes_the_mujoco_motion():
-    a = _rollout(_load("planar", "nominal", time_limit=2.0), [np.zeros(5)] * 100)
-    b = _rollout(_load("planar", "case1", time_limit=2.0), [np.zeros(5)] * 100)
-    # Case 1's d_w = 0.01 cos(0.1 t) - 0.01 is ~0 at the start; d_u = 0.01(sin + 1) pushes surge:
-    # 0.01 m/s^2 over 2 s moves x by about 0.02 m, far above rounding.
+@pytest.mark.parametrize("domain", ["planar", "free"])
+def test_mujoco_disturbance_is_applied_in_every_physics_step(domain):
+    env = _load(domain, "case1", time_limit=1.0)
+    env.reset()
+    phys = env.physics
+    d = disturbance_case(1)
+    for _ in range(12):  # physics steps, not control steps
+        t0 = phys.time()
+        phys.step(1)
+        u, _, w, _, q, _ = phys.body_velocity()
+        # Case 1 depends on time only, evaluated at the start of each physics step: exact.
+        assert phys.disturbance_now() == pytest.approx(d(t0, u, w, q), abs=1e-15)
+    a = _rollout(_load(domain, "nominal", time_limit=2.0), [np.zeros(5)] * 100)
+    b = _rollout(_load(domain, "case1", time_limit=2.0), [np.zeros(5)] * 100)
+    # d_u = 0.01 (sin 0.1 t + 1) alone would move x by 0.0201 m in 2 s; d_q's pitching adds about 10 %.
     dx = b[-1].observation["position"][0] - a[-1].observation["position"][0]
-    assert dx == pytest.approx(0.02, rel=0.5)
+    assert dx == pytest.approx(0.0201, rel=0.2)
 
 
 def test_bad_actions_raise_value_errors_naming_them():
@@ -237,3 +247,15 @@ class FreeEnvironmentConformance(test_utils.EnvironmentTestMixin, unittest.TestC
 
     def make_object_under_test(self):
         return _load("free", "case8", time_limit=1.0)
+
+
+def test_free_tasks_show_horizontal_plane_motion():
+    env = _load("free", "nominal", time_limit=2.0)
+    # All four fins at +10 deg: Table 1's fin signs (- + - +) cancel in heave and pitch, so what the
+    # fins do is out of the vertical plane.
+    steps = _rollout(env, [np.array([4.0, 0.17, 0.17, 0.17, 0.17])] * 100)
+    obs = steps[-1].observation
+    roll, _, yaw = env.physics.attitude()
+    assert float(obs["roll"]) == roll and float(obs["heading"]) == yaw
+    assert float(obs["lateral"]) == env.physics.position()[1]
+    assert abs(float(obs["roll"])) > 0.01  # rad: the out-of-plane motion is visible in the observation
