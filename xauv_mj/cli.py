@@ -16,6 +16,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import argparse  # noqa: E402
 import importlib  # noqa: E402
 import io  # noqa: E402
+import json  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -198,7 +199,7 @@ def _cmd_run(args) -> int:
         rows.append(_row(label, args.plant, args.controller, res))
         files.extend(res.files.values())
         summary.append({"name": Path(res.files["log"]).stem, "task": task, "controller": args.controller,
-                        "plant": args.plant, "task_kwargs": repr(kwargs), "seed": args.seed,
+                        "plant": args.plant, "task_kwargs": json.dumps(kwargs), "seed": args.seed,
                         **{k: res.statistics.get(k, math.nan) for k in ("AVE", "MAX", "STDEV", "AVE_x", "AVE_z",
                                                                          "samples")},
                         "wall_time": res.wall_time, "real_time_factor": res.real_time_factor,

@@ -318,9 +318,12 @@ class EpisodeResult:
 
 
 def run_name(task: str, controller: str, plant: str, task_kwargs: Mapping | None = None) -> str:
-    """A file stem for one run, e.g. 'nominal_proposed_mujoco' or 'stuck_sweep-angle_deg=-20_proposed_paper'."""
-    extra = "".join(f"-{k}={v:g}" if isinstance(v, float) else f"-{k}={v}" for k, v in sorted((task_kwargs or {}).items())
-                    if k not in ("time_limit", "random"))
+    """A file stem for one run, e.g. 'nominal_proposed_mujoco' or 'stuck_sweep_angle_deg-20_fin1_proposed_paper'."""
+    extra = "".join(
+        f"_{k}{v:+g}" if isinstance(v, float) else f"_{k}{v}"
+        for k, v in sorted((task_kwargs or {}).items())
+        if k not in ("time_limit", "random")
+    )
     return f"{task}{extra}_{controller}_{plant}"
 
 
