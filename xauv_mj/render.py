@@ -23,6 +23,9 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from xauv_mj.params import FinGeometry  # noqa: E402
+from xauv_mj.runner import BASE_COLUMNS  # noqa: E402
+
+_ROW_T, _ROW_ERROR = BASE_COLUMNS.index("t"), BASE_COLUMNS.index("error")  # runner rows passed to on_step
 
 _BACKENDS = ("egl", "osmesa", "glfw")
 _HULL_BODY = "hull"
@@ -36,7 +39,9 @@ _REFERENCE_RGBA = (0.2, 1.0, 0.3, 1.0)  # desired path: green
 _TRAIL_RGBA = (1.0, 0.35, 0.1, 1.0)  # vehicle's trail: orange
 _LINE_WIDTH = 3.0  # pixels
 _REFERENCE_WINDOW = 12.0  # (Meters) desired path drawn this far behind and ahead of the vehicle
-_REFERENCE_SPACING = 0.25  # (Meters) along-track spacing of the desired path's points
+_REFERENCE_SPACING = 0.25  # (Seconds of the reference, about metres at 1 m/s) spacing of the desired path's points
+_TRAIL_SPACING = 0.2  # (Meters) the vehicle's trail keeps a point this often
+_TRAIL_POINTS = 1000  # the trail's length in points (200 m at _TRAIL_SPACING)
 
 
 class RenderError(RuntimeError):
@@ -74,7 +79,7 @@ def make_gl_context(width: int, height: int):
     raise RenderError("no OpenGL backend could render offscreen; tried " + "; ".join(errors))
 
 
-def world_point(physics, x: float, y: float, z: float) -> np.ndarray:
+def world_point(x: float, y: float, z: float) -> np.ndarray:
     """A paper-frame inertial point (x forward, y starboard, z depth) in MuJoCo world coordinates."""
     from xauv_mj import frames
 
@@ -373,7 +378,7 @@ class _Puppet:
     def __init__(self, scenario):
         from xauv_mj.tasks import planar
 
-        self.physics = planar.make_physics(scenario.with_time_limit(scenario.time_limit))
+        self.physics = planar.make_physics(scenario)
         self._fin_qpos = []
         for i in range(1, 5):
             try:
@@ -406,26 +411,23 @@ class EpisodeVideo:
         self.labels = (controller, scenario, plant)
         physics = env.physics
         self._puppet = None
-        if not hasattr(physics, "model"):
+        if not hasattr(physics, "model"):  # the paper plant: film a MuJoCo model posed from its state
             self._puppet = _Puppet(env.task.scenario)
             physics = self._puppet.physics
         self.physics = physics
         self.renderer = SceneRenderer(physics.model.ptr, physics.data.ptr, options.width, options.height,
-                                      options.camera, samples=options.samples)
+                                      options.camera, samples=options.samples,
+                                      max_extra_geoms=_TRAIL_POINTS + int(2 * _REFERENCE_WINDOW / _REFERENCE_SPACING) + 10)
         self._hull = physics.model.name2id(_HULL_BODY, "body")
         self._trail: list[np.ndarray] = []
         self._next = 0.0
         self._video: VideoFile | None = None
-        self._path: Path | None = None
         self.frames = 0
 
-    def check_path(self, path: str | os.PathLike) -> Path:
-        return check_video_path(path)
-
     def open(self, path: str | os.PathLike) -> None:
+        """Start the MP4 at ``path`` (ValueError naming it if it cannot be written)."""
         o = self.options
-        self._path = check_video_path(path)
-        self._video = VideoFile(self._path, o.width, o.height, o.fps, o.crf)
+        self._video = VideoFile(path, o.width, o.height, o.fps, o.crf)
 
     def _reference_points(self, x_now: float) -> np.ndarray:
         traj = self.env.task.trajectory
@@ -436,7 +438,7 @@ class EpisodeVideo:
         for t in ts:
             x_d, z_d = traj.reference(float(t))
             if abs(x_d - x_now) <= _REFERENCE_WINDOW:
-                pts.append(world_point(self.physics, x_d, 0.0, z_d))
+                pts.append(world_point(x_d, 0.0, z_d))
         return np.array(pts).reshape(-1, 3)
 
     def frame(self, t: float, error: float) -> np.ndarray:
@@ -444,22 +446,25 @@ class EpisodeVideo:
         if self._puppet is not None:
             self._puppet.pose(self.env.physics)
         hull = self.physics.data.xpos[self._hull].copy()
-        self._trail.append(hull)
-        if len(self._trail) > 600:
-            del self._trail[: len(self._trail) - 600]
+        # The trail keeps a point every _TRAIL_SPACING of travel (whatever the frame rate) and ends at the hull.
+        if not self._trail or float(np.linalg.norm(hull - self._trail[-1])) >= _TRAIL_SPACING:
+            self._trail.append(hull)
+            if len(self._trail) > _TRAIL_POINTS:
+                del self._trail[0]
         src = self.env.physics
         x_now, _, z_now = (float(v) for v in src.position())
         x_d, z_d = self.env.task.reference(float(src.time()))
         # Aim below or above the hull toward the reference depth, by at most _FOLLOW_BIAS, so the
         # reference stays in view while the vehicle converges and the hull sits at the centre once it tracks.
         dz = max(-_FOLLOW_BIAS, min(_FOLLOW_BIAS, 0.5 * (z_d - z_now)))
-        self.renderer.look_at(world_point(self.physics, x_now, 0.0, z_now + dz))
+        self.renderer.look_at(world_point(x_now, 0.0, z_now + dz))
         controller, scenario, plant = self.labels
         left = "time\nerror\ncontroller\nscenario\nplant"
         right = f"{t:6.2f} s\n{100.0 * error:6.1f} cm\n{controller}\n{scenario}\n{plant}"
         lines = [(self._reference_points(x_now), _REFERENCE_RGBA)]
-        if len(self._trail) >= 2:
-            lines.append((np.array(self._trail), _TRAIL_RGBA))
+        trail = self._trail if self._trail[-1] is hull else self._trail + [hull]
+        if len(trail) >= 2:
+            lines.append((np.array(trail), _TRAIL_RGBA))
         inset = None
         if self.options.fin_inset:
             xmat = self.physics.data.xmat[self._hull].reshape(3, 3)
@@ -469,7 +474,7 @@ class EpisodeVideo:
 
     def on_step(self, env, k: int, row: Sequence[float]) -> None:
         """Runner hook: capture a frame when the next frame time is reached."""
-        t, error = row[0], row[11]
+        t, error = row[_ROW_T], row[_ROW_ERROR]
         if t + 1e-9 < self._next:
             return
         self._next += self.options.frame_interval
@@ -478,7 +483,7 @@ class EpisodeVideo:
         self._video.add(self.frame(t, error))
         self.frames += 1
 
-    def write(self, path: str | os.PathLike | None = None) -> Path:
+    def write(self) -> Path:
         """Finish the MP4 (at the path given to :meth:`open`)."""
         if self._video is None:
             raise RuntimeError("no video is open")

@@ -36,11 +36,11 @@ PLANTS = ("mujoco", "mujoco-6dof", "paper")
 STEADY_STATE_START = 50.0  # (Seconds) the window of Figs. 6 and 12 starts here
 
 # Scalar columns of every log; vectors (fins, fins_cmd) are stored as (N, 4) arrays.
-_BASE_COLUMNS = (
+BASE_COLUMNS = (
     "t", "x", "z", "theta", "u", "w", "q", "x_d", "z_d", "e_x", "e_z", "error", "reward", "thrust",
     "d_u", "d_w", "d_q",
 )
-_FREE_COLUMNS = ("y", "v", "p", "r", "roll", "yaw")
+FREE_COLUMNS = ("y", "v", "p", "r", "roll", "yaw")
 _VECTOR_COLUMNS = ("fins", "fins_cmd")
 
 
@@ -160,7 +160,7 @@ class EpisodeRecorder:
     """Preallocated per-step storage; rows are written with one numpy call each."""
 
     def __init__(self, n_max: int, free: bool):
-        self.columns = list(_BASE_COLUMNS) + (list(_FREE_COLUMNS) if free else [])
+        self.columns = list(BASE_COLUMNS) + (list(FREE_COLUMNS) if free else [])
         self.free = free
         self.n_max = n_max
         self._rows = np.full((n_max, len(self.columns)), np.nan)
