@@ -155,6 +155,9 @@ class _HydroBase:
         corr = (k.T * (free / mi)) @ k
         self._fin_corr = tuple(float(corr[i, j]) for i, j in zip(*np.triu_indices(k.shape[1])))
         self._fin_k = [tuple(float(v) for v in row) for row in k]
+        if getattr(self, "_qfa", None) is not None:
+            for dof in self.fin_dof:
+                self._qfa[dof] = 0.0  # a released fin must not keep its holding torque
 
     def _init_fin_coupling(self, model: mujoco.MjModel, rot_dofs: Sequence[int]) -> None:
         """Fin-hull couplings M[fin, rot] and fin inertias M[fin, fin]; verify they are constant."""

@@ -245,8 +245,6 @@ class AUVPhysics(dm_mujoco.Physics):
     """dm_control Physics of the AUV whose step() applies eq. (2)'s loads in every physics step."""
 
     _hydro = None
-    _sync = True  # data.qvel is the synchronous v(t) (True) or the leapfrog v(t + h/2)
-    _last_ctrl: list = []
 
     def _configure(
         self,
@@ -278,6 +276,8 @@ class AUVPhysics(dm_mujoco.Physics):
         else:
             self._hydro = FreeHydrodynamics(m, params, lateral, fins, disturbance, paper_coupling)
         self._hydro.bind(m, self.data.ptr)
+        self._a0 = np.zeros(m.nv)  # acceleration of a call's first step
+        self._a_prev = np.zeros(m.nv)  # acceleration of the step before the last
         self._fin_qpos = list(self._hydro.fin_qpos)
         self._fin_dof = list(self._hydro.fin_dof)
         self._fin_max = float(params.fin_max)
@@ -308,8 +308,6 @@ class AUVPhysics(dm_mujoco.Physics):
         locked = [self.ideal_fins or (i + 1) in self._stuck for i in range(4)]
         self._hydro.set_locked(locked)
         if any(locked) and self._hold_fins():
-            if not self._sync:
-                self.data.qvel[:] = self.velocity_now()  # forward() takes qvel as v(t)
             self.forward()
 
     def stuck_fins(self) -> dict[int, float]:
@@ -370,53 +368,70 @@ class AUVPhysics(dm_mujoco.Physics):
     def step(self, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps, applying the hydrodynamics in each.
 
-        Integration: MuJoCo's semi-implicit Euler read as leapfrog. After a step, ``data.qvel``
-        holds the half-step velocity v(t + h/2); every velocity-dependent force (MuJoCo's Coriolis
-        terms, the servo damping and all hydrodynamics) is evaluated at the synchronous
-        v(t) = qvel + (h/2) qacc_prev, which makes the scheme second-order accurate at the cost of
-        one extra mj_fwdVelocity. A state set through set_planar_state, forward() or reset holds
-        v(t) itself; its first step takes the half kick. The read-outs report v(t).
+        Integration: MuJoCo's semi-implicit Euler read as leapfrog (velocities at half steps),
+        which makes it second-order accurate. Inside the call ``data.qvel`` holds v(t + h/2);
+        every velocity-dependent force (MuJoCo's Coriolis terms, the servo damping and all
+        hydrodynamics) is evaluated at the synchronous v(t) = qvel + (h/2) qacc_prev, at the
+        cost of one extra mj_fwdVelocity. Each call starts and ends with the synchronous v(t) in
+        ``data.qvel``, so states, copies and dm_control's conventions keep their usual meaning:
+        the first step takes leapfrog's half kick with the controls just set (a control jump
+        splits the kick at the right instant), corrected once the second acceleration is known,
+        and the end half kick uses the acceleration extrapolated to t - h/4. With one step per
+        call the scheme is first order; use nstep >= 2 (the 0.02 s control step gives 4).
 
-        As dm_control's legacy stepping, it assumes position- and velocity-dependent quantities
-        are current (reset_context, forward() and the setters here ensure it) and leaves them
-        current at the end.
+        As dm_control's legacy stepping, it assumes position-dependent quantities are current
+        (reset_context, forward() and the setters here ensure it; velocity-dependent ones are
+        recomputed) and leaves both current at the end.
         """
         m, d = self.model.ptr, self.data.ptr
         hydro = self._hydro
         locked = bool(hydro.locked_fins)
-        qvel, qacc = d.qvel, d.qacc
-        h2 = 0.5 * m.opt.timestep
-        ctrl = d.ctrl.tolist()
-        # A control that changed since the last step jumps at this step's start, mid-way through
-        # the leapfrog kick: that kick then takes half the old and half the new acceleration.
-        a_old = qacc.copy() if (ctrl != self._last_ctrl and not self._sync) else None
-        self._last_ctrl = ctrl
+        qpos, qvel, qacc = d.qpos, d.qvel, d.qacc
+        a0, a_prev = self._a0, self._a_prev
+        h = m.opt.timestep
+        h2 = 0.5 * h
+        last = nstep - 1
         try:
             with self.check_invalid_state():
                 if locked and self._hold_fins():
                     mujoco.mj_fwdPosition(m, d)
-                    mujoco.mj_fwdVelocity(m, d)
-                for _ in range(nstep):
-                    if self._sync:
-                        mujoco.mj_fwdActuation(m, d)
-                        hydro.apply()
-                        mujoco.mj_step2(m, d)
-                        mujoco.mju_addToScl(qvel, qacc, -h2)  # leapfrog's first half kick
-                        self._sync = False
-                    else:
+                # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward
+                # with actuation disabled, which leaves actuator_velocity (servo damping) at 0.
+                mujoco.mj_fwdVelocity(m, d)
+                for k in range(nstep):
+                    if k:
                         mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
                         mujoco.mj_fwdVelocity(m, d)
                         mujoco.mj_fwdActuation(m, d)
                         hydro.apply()
-                        mujoco.mju_addToScl(qvel, qacc, -h2)
+                        mujoco.mju_addToScl(qvel, qacc, -h2)  # back to v(t - h/2)
+                        if k == last:
+                            mujoco.mju_copy(a_prev, qacc)
                         mujoco.mj_step2(m, d)
-                        if a_old is not None:
-                            mujoco.mju_addToScl(qvel, a_old, h2)
-                            mujoco.mju_addToScl(qvel, qacc, -h2)
-                            a_old = None
+                        if k == 1:
+                            # First half kick used a(t0); it should have used a(t0 + h/4).
+                            mujoco.mju_addToScl(qvel, qacc, 0.25 * h2)
+                            mujoco.mju_addToScl(qvel, a0, -0.25 * h2)
+                    else:
+                        mujoco.mj_fwdActuation(m, d)
+                        hydro.apply()
+                        mujoco.mj_step2(m, d)
+                        # Euler took the full kick v + h a; leapfrog's first kick is h/2.
+                        mujoco.mju_addToScl(qvel, qacc, -h2)
+                        mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
+                        if last:
+                            mujoco.mju_copy(a0, qacc)
                     if locked:
                         self._hold_fins()
                     mujoco.mj_fwdPosition(m, d)
+                # End half kick with a(t - h/4), extrapolated from the last two accelerations.
+                if last:
+                    mujoco.mju_addToScl(qvel, qacc, 1.75 * h2)
+                    mujoco.mju_addToScl(qvel, a_prev, -0.75 * h2)
+                else:
+                    mujoco.mju_addToScl(qvel, qacc, h2)
+                if locked:
+                    self._hold_fins()
                 mujoco.mj_fwdVelocity(m, d)
         except FloatingPointError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
@@ -424,15 +439,12 @@ class AUVPhysics(dm_mujoco.Physics):
             raise
         except PhysicsError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
-        if not (np.all(np.isfinite(qvel)) and float(np.max(np.abs(qvel))) < 1e4 and np.all(np.isfinite(d.qpos))):
+        if not (np.all(np.isfinite(qvel)) and float(np.max(np.abs(qvel))) < 1e4 and np.all(np.isfinite(qpos))):
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qvel}")
 
     def velocity_now(self) -> np.ndarray:
-        """Generalized velocity at the current time, v(t) (data.qvel is v(t + h/2), see step())."""
-        d = self.data
-        if self._sync:
-            return d.qvel.copy()
-        return d.qvel + (0.5 * self.model.opt.timestep) * d.qacc
+        """Generalized velocity v(t) at the current time (a copy of data.qvel, see step())."""
+        return self.data.qvel.copy()
 
     # Read-outs, paper frame.
     def position(self) -> np.ndarray:
@@ -531,8 +543,7 @@ class AUVPhysics(dm_mujoco.Physics):
         self.forward()
 
     def forward(self) -> None:
-        """mj_forward with locked fins put at their angles first; data.qvel is taken as v(t)."""
+        """mj_forward with locked fins put at their angles first."""
         if self._hydro is not None and self._hydro.locked_fins:
             self._hold_fins()
-        self._sync = True
         super().forward()
