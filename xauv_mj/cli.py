@@ -306,8 +306,13 @@ def build_parser() -> argparse.ArgumentParser:
         try:
             mod = importlib.import_module(module)
         except ModuleNotFoundError as e:
-            if e.name != module:
-                raise
+            if e.name == module:
+                continue
+            print(f"xauv: warning: the subcommands of {module} are unavailable: {e}", file=sys.stderr)
+            continue
+        except Exception as e:  # noqa: BLE001  a broken plugin must not take list/run/demo down with it
+            print(f"xauv: warning: the subcommands of {module} are unavailable: {type(e).__name__}: {e}",
+                  file=sys.stderr)
             continue
         add = getattr(mod, "add_subcommand", None)
         if add is not None:
