@@ -106,3 +106,18 @@ def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):
     assert code == 2
     assert "periscope" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plugin_module_adds_its_subcommand(monkeypatch, capsys):
+    import types
+
+    fake = types.ModuleType("xauv_mj.reproduce")
+
+    def add_subcommand(sub):
+        p = sub.add_parser("reproduce", help="reproduce the paper")
+        p.set_defaults(func=lambda args: print("reproduced") or 0)
+
+    fake.add_subcommand = add_subcommand
+    monkeypatch.setitem(sys.modules, "xauv_mj.reproduce", fake)
+    assert cli.main(["reproduce"]) == 0
+    assert "reproduced" in capsys.readouterr().out
