@@ -1,5 +1,6 @@
 """AUVPhysics: exact added mass, statics and signs, fin modes, fins, robustness, bad input."""
 
+import dataclasses
 import math
 
 import mujoco
@@ -12,6 +13,7 @@ from xauv_mj import frames
 from xauv_mj.disturbances import case2
 from xauv_mj.errors import DivergenceError
 from xauv_mj.hydrodynamics import fin_wrench_matrix
+from xauv_mj.paper_model import fin_force_moment
 from xauv_mj.params import FinGeometry, LateralParams, VehicleParams
 from xauv_mj.physics import load_physics
 
@@ -387,3 +389,30 @@ def test_read_outs_planar_and_free_agree():
     np.testing.assert_allclose(out[1][1][1], 0.0, atol=1e-8)
     np.testing.assert_allclose(out[1][2][0], 0.0, atol=1e-8)
     np.testing.assert_allclose(out[1][3][[1, 3, 5]], 0.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("params", [VehicleParams(), VehicleParams.as_printed()])
+def test_loads_share_eq2_with_paper_model(params):
+    """The loads MuJoCo gets are eq. (3)'s numerators minus what the rigid body supplies."""
+    from xauv_mj.hydrodynamics import vertical_plane_loads
+    from xauv_mj.paper_model import f_q, f_u, f_w
+
+    p = params
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        th, u, w, q = rng.uniform(-0.5, 0.5), rng.uniform(-2, 2), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)
+        fins = rng.uniform(-0.5, 0.5, 4)
+        X, Z, M = vertical_plane_loads(p, th, u, w, q, fins)
+        tw, tq = fin_force_moment(p, u, fins)
+        s, c = math.sin(th), math.cos(th)
+        # Weight and the rigid Coriolis terms are MuJoCo's; everything else is the module's.
+        assert X == pytest.approx(p.m_u * f_u(p, th, u, w, q) + p.W * s + p.m * w * q - p.m * p.x_g * q * q, rel=1e-12, abs=1e-12)
+        assert Z == pytest.approx(p.m_w * f_w(p, th, u, w, q) + tw - p.W * c - p.m * u * q - p.m * p.z_g * q * q, rel=1e-12, abs=1e-12)
+        statics = p.z_g * p.W * s + p.x_g * p.W * c + p.m * p.z_g * w * q + p.m * p.x_g * u * q
+        if p.fq_as_printed:
+            # Printed f_q: statics / I_q + hydro; the MuJoCo loads then carry I_q * hydro.
+            hydro = f_q(p, th, u, w, q) - f_q(dataclasses.replace(p, fq_as_printed=False), th, u, w, q)
+            expected = p.I_q * f_q(dataclasses.replace(p, fq_as_printed=False), th, u, w, q) + hydro * p.I_q + statics + tq
+        else:
+            expected = p.I_q * f_q(p, th, u, w, q) + statics + tq
+        assert M == pytest.approx(expected, rel=1e-12, abs=1e-12)
