@@ -595,3 +595,28 @@ def reproduce(out_dir: str | os.PathLike = "renders/reproduction", jobs: int = 1
         [dataclasses.asdict(c) for c in claims(results, scenarios, "paper")], indent=1))
     return {"report": str(out / "REPORT.md"), "figures": figures, "episodes": len(runs), "ran": ran,
             "wall_time": wall, "text": text}
+
+
+# --- Command line ------------------------------------------------------------------------------
+
+
+def add_subcommand(subparsers) -> None:
+    """``xauv reproduce [--out DIR] [--jobs N] [--quick]``."""
+    p = subparsers.add_parser("reproduce", help="reproduce Section 4 on three plants: figures and a report")
+    p.add_argument("--out", default="renders/reproduction", help="output folder (default: %(default)s)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                   help="parallel processes (default: the number of cores, %(default)s)")
+    p.add_argument("--quick", action="store_true", help=f"{T_FINAL_QUICK:.0f} s horizon and coarse sweeps (CI)")
+    p.set_defaults(func=_cli)
+
+
+def _cli(args) -> int:
+    from xauv_mj.runner import ensure_writable_dir
+
+    ensure_writable_dir(args.out)
+    result = reproduce(args.out, jobs=args.jobs, quick=args.quick)
+    verdicts = [c["confirmed"] for c in json.loads((pathlib.Path(args.out) / "claims.json").read_text())]
+    print(f"{result['episodes']} episodes ({result['ran']} run, the rest cached) in {result['wall_time']:.1f} s")
+    print(f"report:  {result['report']}  ({sum(verdicts)} of {len(verdicts)} claims of Section 4 confirmed on the paper ODE)")
+    print(f"figures: {pathlib.Path(args.out) / 'figures'} ({len(result['figures'])} PNG files)")
+    return 0
