@@ -1,9 +1,10 @@
 """MuJoCo planar model vs the paper's ODE (eqs. (1)-(4), RK4) under the same open-loop inputs.
 
 The MuJoCo side uses ideal fins and ``paper_coupling=True`` so that it is eq. (2) exactly; then
-only the integrators differ. Inputs are held over 0.02 s control steps on both sides. Measured at
-the default 0.005 s (this commit): constant thrust 5e-6 m / 1.3e-4 deg, fin steps 1.0e-5 m /
-1.2e-4 deg, zig-zag 1.0e-4 m / 9.9e-4 deg, case 2 1.2e-4 m / 6.9e-4 deg; second order in dt.
+only the integrators differ. Inputs are held over 0.02 s control steps on both sides. Largest
+errors over 60 s measured at the default 0.005 s: constant thrust 4.8e-6 m / 1.3e-4 deg, fin steps
+1.1e-5 m / 1.2e-4 deg, zig-zag 1.2e-4 m / 9.9e-4 deg, case 2 1.5e-4 m / 6.9e-4 deg; each falls
+about fourfold per halving of dt (second order).
 """
 
 import math
@@ -108,7 +109,7 @@ def test_reference_is_converged():
 def test_rigid_coupling_effect_is_measured():
     """MuJoCo's physical rigid body (m z_g couplings, erratum 9) departs from eq. (2) measurably.
 
-    Measured for the zig-zag: 0.22 m and 2.1 deg over 60 s (the paper's model is the one with
+    Measured for the zig-zag: 0.25 m and 2.1 deg over 60 s (the paper's model is the one with
     the couplings removed).
     """
     inputs, disturbance, state0 = CASES["zig-zag"]

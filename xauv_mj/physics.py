@@ -12,10 +12,12 @@ Mass properties, fin placement, servo gains, gravity (W / m) and the timestep ar
 :mod:`xauv_mj.hydrodynamics` in every one of them, including exact added mass. Read-outs are in the
 paper's frames (x forward, y starboard, z down; pitch positive nose-up).
 
-Default physics timestep: 0.005 s (4 steps per 0.02 s control step). The added-mass solve makes
-MuJoCo's semi-implicit Euler a first-order method for eq. (2); at 0.005 s it reproduces the RK4
-solution of the paper ODE to millimetres over 60 s (tests/test_equivalence.py) and a 150 s
-closed-loop episode costs 30 000 steps. The fin servos (about 30 rad/s) stay well resolved.
+Default physics timestep: 0.005 s, 4 steps per 0.02 s control step. Stepping reads MuJoCo's
+semi-implicit Euler as leapfrog (see :meth:`AUVPhysics.step`), second-order accurate: against the
+RK4 solution of the paper ODE the planar model stays within 0.15 mm and 0.001 deg over 60 s at
+0.005 s (tests/test_equivalence.py), far inside the 1 cm / 0.2 deg requirement; the fin servos
+(30 rad/s) are resolved with omega h = 0.15; and a 150 s closed-loop episode is 30 000 steps of
+about 7 us, 0.2 s of physics. A larger step (0.01 s) still works (servo stable, 0.9 mm / 0.005 deg).
 """
 
 from __future__ import annotations
