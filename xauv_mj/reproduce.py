@@ -236,15 +236,21 @@ def claims(results: Mapping[str, Log], scenarios: Mapping[str, Scenario], plant:
 
 
 def code_version() -> str:
-    """A hash of the package's source and models: cached episodes are valid only for this code."""
-    root = pathlib.Path(__file__).resolve().parent
+    """A hash of the package's source, tasks and models: cached episodes are valid only for this code."""
+    import xauv_mj.models
+    import xauv_mj.tasks
+
+    roots = [pathlib.Path(__file__).resolve().parent]
+    roots += [pathlib.Path(p).resolve() for m in (xauv_mj.tasks, xauv_mj.models) for p in m.__path__]
     h = hashlib.sha256()
-    files = sorted(root.rglob("*.py")) + sorted(root.rglob("*.xml"))
-    for f in files:
-        if "__pycache__" in f.parts or f.name in ("reproduce.py", "plots.py"):
-            continue  # the report and figure code do not change the episodes
-        h.update(f.relative_to(root).as_posix().encode())
-        h.update(f.read_bytes())
+    for root in dict.fromkeys(roots):  # tasks/ and models/ sit inside the package once installed
+        for f in sorted(root.rglob("*")):
+            if f.suffix not in (".py", ".xml", ".obj", ".stl") or "__pycache__" in f.parts:
+                continue
+            if f.name in ("reproduce.py", "plots.py"):
+                continue  # the report and figure code do not change the episodes
+            h.update(f.relative_to(root).as_posix().encode())
+            h.update(f.read_bytes())
     return h.hexdigest()[:16]
 
 
