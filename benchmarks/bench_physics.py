@@ -1,7 +1,9 @@
 """Cost of one physics step: bare mj_step against the full hydrodynamic step, same model.
 
 Run: ``python benchmarks/bench_physics.py``. Prints microseconds per physics step for both
-configurations and the ratio full / bare (issue target: <= 4x). Both runs start from the same
+configurations and the ratio full / bare (issue target: <= 4x). "full" is one step(n) call;
+"per ctrl" calls step(4) once per 0.02 s control step with set_control in between, as
+dm_control's Environment does, and includes each call's fixed cost. Both runs start from the same
 cruising state with the same controls; the bare run has no hydrodynamics, so it drifts away from
 the cruise, which does not change MuJoCo's cost per step.
 """
@@ -27,8 +29,8 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
-def bench(config: str, n: int, repeats: int, **kwargs) -> tuple[float, float]:
-    """(bare us/step, full us/step) for ``config``."""
+def bench(config: str, n: int, repeats: int, **kwargs) -> tuple[float, float, float]:
+    """(bare, full, full with step(4) per control step) in us per physics step for ``config``."""
     physics = load_physics(config, **kwargs)
     m, d = physics.model.ptr, physics.data.ptr
 
@@ -46,7 +48,16 @@ def bench(config: str, n: int, repeats: int, **kwargs) -> tuple[float, float]:
         physics.step(n)
         return (time.perf_counter() - t0) / n * 1e6
 
-    return _best_of(bare, repeats), _best_of(full, repeats)
+    def per_control() -> float:
+        physics.set_planar_state(_START)
+        thrust, fins = _CONTROL
+        t0 = time.perf_counter()
+        for _ in range(n // 4):
+            physics.set_control(thrust, fins)
+            physics.step(4)
+        return (time.perf_counter() - t0) / (4 * (n // 4)) * 1e6
+
+    return _best_of(bare, repeats), _best_of(full, repeats), _best_of(per_control, repeats)
 
 
 def main() -> None:
@@ -56,11 +67,11 @@ def main() -> None:
     ap.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=CONFIGS)
     args = ap.parse_args()
     print(f"mujoco {mujoco.__version__}; {args.n} steps, best of {args.repeats}")
-    print(f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s}")
+    print(f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}")
     for config in args.configs:
         for label, kw in (("", {}), (" + case-2 disturbance", {"disturbance": case2})):
-            b, f = bench(config, args.n, args.repeats, **kw)
-            print(f"{config + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f}")
+            b, f, c = bench(config, args.n, args.repeats, **kw)
+            print(f"{config + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f} {c:9.2f} {c / b:6.2f}")
 
 
 if __name__ == "__main__":

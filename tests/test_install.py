@@ -12,7 +12,6 @@ import pathlib
 import shutil
 import site
 import subprocess
-import sys
 import sysconfig
 import venv
 

@@ -1,7 +1,6 @@
 """The MJCF vehicle: names, limits, mass properties (Table 1), fins, cameras and both configurations."""
 
 import math
-import pathlib
 
 import mujoco
 import numpy as np

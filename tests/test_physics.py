@@ -3,7 +3,6 @@
 import dataclasses
 import math
 
-import mujoco
 import numpy as np
 import pytest
 from dm_control.rl import control
@@ -307,7 +306,7 @@ def test_bad_input_names_the_value():
         ph.set_control(float("nan"), [0.0] * 4)
     with pytest.raises(ValueError, match="inf"):
         ph.set_control(1.0, [0.0, 0.0, float("inf"), 0.0])
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(ValueError, match="four angles"):
         ph.set_control(1.0, [0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="nan"):
         ph.set_control([0.0, 0.0, float("nan"), 0.0, 0.0])

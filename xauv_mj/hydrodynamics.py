@@ -118,7 +118,6 @@ class _HydroBase:
         self.set_disturbance(disturbance)
         self.last_disturbance = (0.0, 0.0, 0.0)
         self.locked = [False, False, False, False]
-        # Composite rigid-body properties the paper-coupling option cancels, from the model.
         hull = model.body("hull").id
         self.mass = float(model.body_subtreemass[hull])
         self.p = p
@@ -405,7 +404,7 @@ class FreeHydrodynamics(_HydroBase):
         X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + Xvr * v * r + Xrr * r * r + bx
         Y = Yvv * v * abs(v) + Yrr * r * abs(r) + Yuv * u * v + Yur * u * r + by + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
         Z = Zww * w * abs(w) + Zqq * q * abs(q) + Zuq * u * q + Zuw * u * w + bz + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
-        K = Kpp * pp * abs(pp) + Kprop * self._act_force[0] - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
+        K = Kpp * pp * abs(pp) + Kprop * self._act_force.item(0) - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
         M = (
             hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
             + zb * bx - xb * bz + u2 * (gm1 * d1 + gm2 * d2 + gm3 * d3 + gm4 * d4)

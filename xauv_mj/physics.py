@@ -23,6 +23,7 @@ about 7 us, 0.2 s of physics. A larger step (0.01 s) still works (servo stable, 
 from __future__ import annotations
 
 import importlib.resources
+import logging
 import math
 import pathlib
 from typing import Mapping, Sequence
@@ -31,7 +32,6 @@ import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.mujoco.wrapper import core as dm_core
-from dm_control.rl.control import PhysicsError
 
 from xauv_mj import frames
 from xauv_mj.disturbances import Disturbance, no_disturbance
@@ -273,6 +273,7 @@ class AUVPhysics(dm_mujoco.Physics):
             stuck_fins=dict(stuck_fins), ideal_fins=ideal_fins, paper_coupling=paper_coupling,
         )
         m = self.model.ptr
+        self._m, self._d = m, self.data.ptr
         if config == "planar":
             self._hydro = PlanarHydrodynamics(m, params, fins, disturbance, paper_coupling)
         else:
@@ -332,14 +333,15 @@ class AUVPhysics(dm_mujoco.Physics):
             ctrl[:] = a
             return
         thrust = float(control_or_thrust)
+        try:
+            f1, f2, f3, f4 = (float(x) for x in fins)
+        except (TypeError, ValueError):
+            raise ValueError(f"fins must be four angles (fin1..fin4, rad), got {fins!r}") from None
         if not math.isfinite(thrust):
             raise ValueError(f"thrust must be finite, got {thrust!r}")
-        f = np.asarray(fins, dtype=float)
-        if f.shape != (4,):
-            raise ValueError(f"fins must be four angles (fin1..fin4, rad), got shape {f.shape}: {fins!r}")
-        check_finite("fin angles", f)
-        ctrl[0] = thrust
-        ctrl[1:5] = f
+        if not (math.isfinite(f1) and math.isfinite(f2) and math.isfinite(f3) and math.isfinite(f4)):
+            raise ValueError(f"fin angles must be finite, got {[f1, f2, f3, f4]!r}")
+        ctrl[0:5] = (thrust, f1, f2, f3, f4)
 
     def _fin_targets(self) -> list[float]:
         ctrl = self.data.ctrl.tolist()
@@ -385,7 +387,7 @@ class AUVPhysics(dm_mujoco.Physics):
         (reset_context, forward() and the setters here ensure it; velocity-dependent ones are
         recomputed) and leaves both current at the end.
         """
-        m, d = self.model.ptr, self.data.ptr
+        m, d = self._m, self._d
         hydro = self._hydro
         locked = bool(hydro.locked_fins)
         qpos, qvel, qacc = d.qpos, d.qvel, d.qacc
@@ -393,56 +395,65 @@ class AUVPhysics(dm_mujoco.Physics):
         h = m.opt.timestep
         h2 = 0.5 * h
         last = nstep - 1
+        warnings = self._warnings  # dm_control's view of data.warning.number
+        before = warnings.tolist()
         try:
-            with self.check_invalid_state():
-                if locked and self._hold_fins():
-                    mujoco.mj_fwdPosition(m, d)
-                # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward
-                # with actuation disabled, which leaves actuator_velocity (servo damping) at 0.
-                mujoco.mj_fwdVelocity(m, d)
-                for k in range(nstep):
-                    if k:
-                        mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
-                        mujoco.mj_fwdVelocity(m, d)
-                        mujoco.mj_fwdActuation(m, d)
-                        hydro.apply()
-                        mujoco.mju_addToScl(qvel, qacc, -h2)  # back to v(t - h/2)
-                        if k == last:
-                            mujoco.mju_copy(a_prev, qacc)
-                        mujoco.mj_step2(m, d)
-                        if k == 1:
-                            # First half kick used a(t0); it should have used a(t0 + h/4).
-                            mujoco.mju_addToScl(qvel, qacc, 0.25 * h2)
-                            mujoco.mju_addToScl(qvel, a0, -0.25 * h2)
-                    else:
-                        mujoco.mj_fwdActuation(m, d)
-                        hydro.apply()
-                        mujoco.mj_step2(m, d)
-                        # Euler took the full kick v + h a; leapfrog's first kick is h/2.
-                        mujoco.mju_addToScl(qvel, qacc, -h2)
-                        mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
-                        if last:
-                            mujoco.mju_copy(a0, qacc)
-                    if locked:
-                        self._hold_fins()
-                    mujoco.mj_fwdPosition(m, d)
-                # End half kick with a(t - h/4), extrapolated from the last two accelerations.
-                if last:
-                    mujoco.mju_addToScl(qvel, qacc, 1.75 * h2)
-                    mujoco.mju_addToScl(qvel, a_prev, -0.75 * h2)
+            if locked and self._hold_fins():
+                mujoco.mj_fwdPosition(m, d)
+            # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward with
+            # actuation disabled, which leaves actuator_velocity (servo damping) at 0.
+            mujoco.mj_fwdVelocity(m, d)
+            for k in range(nstep):
+                if k:
+                    mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
+                    mujoco.mj_fwdVelocity(m, d)
+                    mujoco.mj_fwdActuation(m, d)
+                    hydro.apply()
+                    mujoco.mju_addToScl(qvel, qacc, -h2)  # back to v(t - h/2)
+                    if k == last:
+                        mujoco.mju_copy(a_prev, qacc)
+                    mujoco.mj_step2(m, d)
+                    if k == 1:
+                        # The first half kick used a(t0); it should have used a(t0 + h/4).
+                        mujoco.mju_addToScl(qvel, qacc, 0.25 * h2)
+                        mujoco.mju_addToScl(qvel, a0, -0.25 * h2)
                 else:
-                    mujoco.mju_addToScl(qvel, qacc, h2)
+                    mujoco.mj_fwdActuation(m, d)
+                    hydro.apply()
+                    mujoco.mj_step2(m, d)
+                    # Euler took the full kick v + h a; leapfrog's first kick is h/2.
+                    mujoco.mju_addToScl(qvel, qacc, -h2)
+                    mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
+                    if last:
+                        mujoco.mju_copy(a0, qacc)
                 if locked:
                     self._hold_fins()
-                mujoco.mj_fwdVelocity(m, d)
+                mujoco.mj_fwdPosition(m, d)
+            # End half kick with a(t - h/4), extrapolated from the last two accelerations.
+            if last:
+                mujoco.mju_addToScl(qvel, qacc, 1.75 * h2)
+                mujoco.mju_addToScl(qvel, a_prev, -0.75 * h2)
+            else:
+                mujoco.mju_addToScl(qvel, qacc, h2)
+            if locked:
+                self._hold_fins()
+            mujoco.mj_fwdVelocity(m, d)
         except FloatingPointError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
-        except DivergenceError:
-            raise
-        except PhysicsError as e:
-            raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
-        if not (np.all(np.isfinite(qvel)) and float(np.max(np.abs(qvel))) < 1e4 and np.all(np.isfinite(qpos))):
+        if warnings.tolist() != before:
+            self._report_warnings(before)
+        # Plain-float checks (sums propagate NaN and inf): much cheaper than numpy calls here.
+        if not (sum(map(abs, qvel.tolist())) < 1e4 and math.isfinite(sum(qpos.tolist()))):
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qvel}")
+
+    def _report_warnings(self, before: list) -> None:
+        """Raise DivergenceError (or log, inside suppress_physics_errors) for new MuJoCo warnings."""
+        now = self._warnings.tolist()
+        names = [n for n, b, a in zip(mujoco.mjtWarning.__members__, before, now) if a > b]
+        message = f"physics state is invalid at t = {self._d.time:.3f} s, MuJoCo warnings: {', '.join(names)}"
+        if self._warnings_cause_exception:
+            raise DivergenceError(message)
+        logging.warning(message)
 
     def velocity_now(self) -> np.ndarray:
         """Generalized velocity v(t) at the current time (a copy of data.qvel, see step())."""
