@@ -345,11 +345,16 @@ class FreeHydrodynamics(_HydroBase):
         self.MA_paper = MA
         MAm = np.array([[MA[i, j] * _P6[i] * _P6[j] for j in range(6)] for i in range(6)])
         self.MA = MAm
-        if np.any(np.abs(MAm[:3, :3] - np.diag(np.diag(MAm[:3, :3]))) > 0):
-            raise ValueError("translational added mass must be diagonal in body axes")
+        # The hot path uses M_A's structure: diagonal blocks plus the (u, q), (v, r), (w, q) pairs.
+        pattern = np.eye(6, dtype=bool)
+        for i, j in ((0, 4), (1, 5), (2, 4)):
+            pattern[i, j] = pattern[j, i] = True
+        if np.any(MAm[~pattern] != 0.0):
+            raise ValueError("added-mass matrix has terms outside the structure the solver assumes")
         # Rigid translational-rotational coupling in body axes: linear momentum m (v + w x r_c).
         Sx = np.array([[0.0, -r_c[2], r_c[1]], [r_c[2], 0.0, -r_c[0]], [-r_c[1], r_c[0], 0.0]])
         C = -m * Sx + MAm[:3, 3:]
+        assert np.all(np.diag(C) == 0.0)  # cross-product matrix plus M_A's off-diagonal pairs
         D = np.array([m + MAm[0, 0], m + MAm[1, 1], m + MAm[2, 2]])
         self.adr_rr = [[_csr_address(model, 3 + i, 3 + j) for j in range(3)] for i in range(3)]
         self.prop_k = float(lat.prop_roll_torque / p.thrust_max)  # roll torque per newton of thrust
@@ -369,11 +374,11 @@ class FreeHydrodynamics(_HydroBase):
                 self.B, p.x_b, p.z_b,
                 *self.G[1:, :].ravel(),  # Y, Z, K, M, N rows per unit u^2 delta (X row is zero)
                 *(1.0 / D),
-                *C.ravel(),
-                *MAm[3:, 3:][np.triu_indices(3)],  # rr block: 11 12 13 22 23 33
+                C[0, 1], C[0, 2], C[1, 0], C[1, 2], C[2, 0], C[2, 1],  # diagonal is zero: -m S(r_c) + M_A
+                *np.diag(MAm[3:, 3:]),
                 *CtDC[np.triu_indices(3)],
                 *np.diag(MAm[:3, :3]),
-                *MAm[:3, 3:].ravel(),
+                MAm[0, 4], MAm[1, 5], MAm[2, 4],  # the only translation-rotation terms of M_A
             )
         )
         self._adr = tuple(self.adr_rr[i][j] for i, j in ((0, 0), (1, 1), (2, 2), (1, 0), (2, 0), (2, 1)))
@@ -385,9 +390,9 @@ class FreeHydrodynamics(_HydroBase):
          hm, Mww, Mqq, Muq, Muw, Nvv, Nrr, Nuv, Nur, B, xb, zb,
          gy1, gy2, gy3, gy4, gz1, gz2, gz3, gz4, gk1, gk2, gk3, gk4, gm1, gm2, gm3, gm4,
          gn1, gn2, gn3, gn4,
-         Di1, Di2, Di3, C11, C12, C13, C21, C22, C23, C31, C32, C33,
-         R11, R12, R13, R22, R23, R33, X11, X12, X13, X22, X23, X33,
-         ml1, ml2, ml3, L11, L12, L13, L21, L22, L23, L31, L32, L33) = self._coef
+         Di1, Di2, Di3, C12, C13, C21, C23, C31, C32,
+         R11, R22, R33, X11, X12, X13, X22, X23, X33,
+         ml1, ml2, ml3, L12, L23, L32) = self._coef
         d = self._d
         qp = self._qpos.tolist()
         qv = self._qvel.tolist()
@@ -423,9 +428,9 @@ class FreeHydrodynamics(_HydroBase):
         Fx = X - ml1 * cx
         Fy = -Y - ml2 * cy
         Fz = -Z - ml3 * cz
-        Tx = K - (L11 * cx + L21 * cy + L31 * cz)
-        Ty = -M - (L12 * cx + L22 * cy + L32 * cz)
-        Tz = -N - (L13 * cx + L23 * cy + L33 * cz)
+        Tx = K
+        Ty = -M - (L12 * cx + L32 * cz)
+        Tz = -N - L23 * cy
         gx = r00 * Fx + r01 * Fy + r02 * Fz
         gy = r10 * Fx + r11 * Fy + r12 * Fz
         gz = r20 * Fx + r21 * Fy + r22 * Fz
@@ -451,15 +456,15 @@ class FreeHydrodynamics(_HydroBase):
         e2 = (r01 * y0 + r11 * y1 + r21 * y2) * Di2
         e3 = (r02 * y0 + r12 * y1 + r22 * y2) * Di3
         # Rotational Schur system (K_rr - C^T D^-1 C) nu_rot = s - C^T D^-1 l.
-        s1 -= C11 * e1 + C21 * e2 + C31 * e3
-        s2 -= C12 * e1 + C22 * e2 + C32 * e3
-        s3 -= C13 * e1 + C23 * e2 + C33 * e3
+        s1 -= C21 * e2 + C31 * e3
+        s2 -= C12 * e1 + C32 * e3
+        s3 -= C13 * e1 + C23 * e2
         a11 = h11 + R11 - X11
         a22 = h22 + R22 - X22
         a33 = h33 + R33 - X33
-        a12 = h12 + R12 - X12
-        a13 = h13 + R13 - X13
-        a23 = h23 + R23 - X23
+        a12 = h12 - X12
+        a13 = h13 - X13
+        a23 = h23 - X23
         c11 = a22 * a33 - a23 * a23
         c12 = a13 * a23 - a12 * a33
         c13 = a12 * a23 - a13 * a22
@@ -470,16 +475,16 @@ class FreeHydrodynamics(_HydroBase):
         o1 = (c11 * s1 + c12 * s2 + c13 * s3) * idet
         o2 = (c12 * s1 + c22 * s2 + c23 * s3) * idet
         o3 = (c13 * s1 + c23 * s2 + c33 * s3) * idet
-        n1 = e1 - (C11 * o1 + C12 * o2 + C13 * o3) * Di1
-        n2 = e2 - (C21 * o1 + C22 * o2 + C23 * o3) * Di2
-        n3 = e3 - (C31 * o1 + C32 * o2 + C33 * o3) * Di3
+        n1 = e1 - (C12 * o2 + C13 * o3) * Di1
+        n2 = e2 - (C21 * o1 + C23 * o3) * Di2
+        n3 = e3 - (C31 * o1 + C32 * o2) * Di3
         # Added-mass force M_A nu in body axes, then to generalized coordinates.
-        A1 = ml1 * n1 + L11 * o1 + L12 * o2 + L13 * o3
-        A2 = ml2 * n2 + L21 * o1 + L22 * o2 + L23 * o3
-        A3 = ml3 * n3 + L31 * o1 + L32 * o2 + L33 * o3
-        A4 = L11 * n1 + L21 * n2 + L31 * n3 + R11 * o1 + R12 * o2 + R13 * o3
-        A5 = L12 * n1 + L22 * n2 + L32 * n3 + R12 * o1 + R22 * o2 + R23 * o3
-        A6 = L13 * n1 + L23 * n2 + L33 * n3 + R13 * o1 + R23 * o2 + R33 * o3
+        A1 = ml1 * n1 + L12 * o2
+        A2 = ml2 * n2 + L23 * o3
+        A3 = ml3 * n3 + L32 * o2
+        A4 = R11 * o1
+        A5 = L12 * n1 + L32 * n3 + R22 * o2
+        A6 = L23 * n2 + R33 * o3
         qfa[0:6] = (
             gx - (r00 * A1 + r01 * A2 + r02 * A3),
             gy - (r10 * A1 + r11 * A2 + r12 * A3),
