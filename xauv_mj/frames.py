@@ -6,6 +6,8 @@ y starboard, z down; pitch theta positive nose-up (eq. (1)). Origin at the centr
 
 Both pairs differ by a rotation of 180 deg about x, P = diag(1, -1, -1). It is a proper rotation,
 so positions, velocities, forces, angular velocities and moments all map with the same P.
+The hot path of :mod:`xauv_mj.hydrodynamics` (free configuration) applies P_DIAG inline, on plain
+floats, for speed; its tests check it against these functions.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import math
 from typing import Sequence
 
 import numpy as np
+
+P_DIAG = (1.0, -1.0, -1.0)  # P = diag(P_DIAG): MuJoCo axes <-> paper axes
 
 # Pitch hinge axis of the planar configuration in MuJoCo body axes: the paper's +y (starboard),
 # so that the hinge angle is the paper's theta (positive nose-up).
@@ -24,7 +28,7 @@ DEPTH_AXIS_MJ = (0.0, 0.0, -1.0)
 
 def flip(v: Sequence[float]) -> tuple[float, float, float]:
     """Apply P = diag(1, -1, -1): MuJoCo axes <-> paper axes (its own inverse)."""
-    return (float(v[0]), -float(v[1]), -float(v[2]))
+    return (P_DIAG[0] * float(v[0]), P_DIAG[1] * float(v[1]), P_DIAG[2] * float(v[2]))
 
 
 def world_to_paper_position(p_mj: Sequence[float]) -> np.ndarray:

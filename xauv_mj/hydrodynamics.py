@@ -33,6 +33,7 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
+from xauv_mj import frames
 from xauv_mj.disturbances import Disturbance, no_disturbance
 from xauv_mj.params import FinGeometry, LateralParams, VehicleParams
 
@@ -292,7 +293,7 @@ class PlanarHydrodynamics(_HydroBase):
 
 
 
-_P6 = (1.0, -1.0, -1.0, 1.0, -1.0, -1.0)  # paper <-> MuJoCo body axes for (force, moment)
+_P6 = frames.P_DIAG * 2  # paper <-> MuJoCo body axes for (force, moment)
 
 
 def added_mass_matrix(p: VehicleParams, lateral: LateralParams) -> np.ndarray:
@@ -401,7 +402,7 @@ class FreeHydrodynamics(_HydroBase):
         vbx = r00 * vx + r10 * vy + r20 * vz
         vby = r01 * vx + r11 * vy + r21 * vz
         vbz = r02 * vx + r12 * vy + r22 * vz
-        # Paper body velocities.
+        # Paper body velocities (frames.P_DIAG inlined).
         u, v, w, pp, q, r = vbx, -vby, -vbz, wx, -wy, -wz
         d1, d2, d3, d4 = qp[7], qp[8], qp[9], qp[10]
         u2 = u * u

@@ -99,8 +99,8 @@ def fin_inertia(fins: FinGeometry, actuators: ActuatorParams) -> tuple[np.ndarra
 def _fin_frame(fins: FinGeometry, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fin i's body position, quaternion and rotation matrix in MuJoCo hull axes."""
     phi = fins.phi[i]
-    pos = np.array([fins.x_hinge, -fins.r_root * math.cos(phi), -fins.r_root * math.sin(phi)])
-    a = phi + math.pi  # rotate the body y axis onto the outward radial P e_r
+    pos = np.array(frames.flip(fins.x_hinge * np.eye(3)[0] + fins.r_root * fins.radial(i)))
+    a = phi + math.pi  # rotate the body y axis onto the outward radial P e_r (P: pi about x)
     quat = np.array([math.cos(0.5 * a), math.sin(0.5 * a), 0.0, 0.0])
     R = np.zeros(9)
     mujoco.mju_quat2Mat(R, quat)
