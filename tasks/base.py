@@ -14,6 +14,8 @@ reference      (2,)    desired x_d and z_d at time t, m
 lateral        ()      free (6-DOF) tasks only: sideways deviation y, m (starboard positive)
 heading        ()      free tasks only: yaw, rad
 roll           ()      free tasks only: roll, rad
+roll_rate      ()      free tasks only: body roll rate p, rad/s (a gyro)
+yaw_rate       ()      free tasks only: body yaw rate r, rad/s (a gyro)
 velocity       (2,)    with ``observe_velocities=True`` only: u, w, m/s ((3,) u, v, w when free)
 ============== ======= =========================================================
 
@@ -164,8 +166,11 @@ class TrackingTask(control.Task):
             obs["lateral"] = np.array(y)
             obs["heading"] = np.array(yaw)
             obs["roll"] = np.array(roll)
+            nu = physics.body_velocity()  # only the angular rates p, r leave here (gyros)
+            obs["roll_rate"] = np.array(nu[3])
+            obs["yaw_rate"] = np.array(nu[5])
         if self.observe_velocities:
-            v = physics.body_velocity()
+            v = nu if self.free else physics.body_velocity()
             obs["velocity"] = np.array([v[0], v[1], v[2]] if self.free else [v[0], v[2]])
         return obs
 

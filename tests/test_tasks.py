@@ -71,7 +71,7 @@ def test_observation_layout_per_domain(domain):
     keys = list(env.observation_spec())
     base = ["time", "position", "pitch", "pitch_rate", "fin_angles", "reference"]
     assert keys[:6] == base
-    assert keys[6:] == (["lateral", "heading", "roll"] if domain == "free" else [])
+    assert keys[6:] == (["lateral", "heading", "roll", "roll_rate", "yaw_rate"] if domain == "free" else [])
     ts = env.reset()
     # The paper's start: x = 0, depth 7 m, level; reference at t = 0 is (0, 10 m).
     np.testing.assert_allclose(ts.observation["position"], [0.0, 7.0], atol=1e-9)
@@ -258,4 +258,6 @@ def test_free_tasks_show_horizontal_plane_motion():
     roll, _, yaw = env.physics.attitude()
     assert float(obs["roll"]) == roll and float(obs["heading"]) == yaw
     assert float(obs["lateral"]) == env.physics.position()[1]
+    nu = env.physics.body_velocity()  # the gyro rates p, r of the free observation
+    assert float(obs["roll_rate"]) == nu[3] and float(obs["yaw_rate"]) == nu[5]
     assert abs(float(obs["roll"])) > 0.01  # rad: the out-of-plane motion is visible in the observation

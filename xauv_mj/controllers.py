@@ -223,6 +223,7 @@ class _TrackingController:
         self.dt = float(dt)
         self.options = options
         self.allocator = FinAllocator(params, xi=check_xi(xi), stuck_fins=stuck_fins, units=options.allocation_units)
+        self._fin_allocation = None  # None: eq. (39) by self.allocator; see set_fin_allocation
         self.state = ControllerState()
         # constants of the hot path, as plain floats
         self._g_u = 1.0 / params.m_u
@@ -245,6 +246,16 @@ class _TrackingController:
     def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
         """Tell the allocator which fins are stuck, {fin number 1..4: angle rad}."""
         self.allocator.set_stuck_fins(stuck_fins)
+
+    def set_fin_allocation(self, allocate=None) -> None:
+        """Replace eq. (39) by ``allocate(tau_qd, u_hat) -> (fins, status)``; None restores (39).
+
+        A hook for extensions beyond the paper (the 6-DOF policy allocates tau_qd together with
+        roll and yaw demands). The observers are fed the fins it returns, as with (39).
+        """
+        if allocate is not None and not callable(allocate):
+            raise ValueError(f"allocate must be callable or None, got {allocate!r}")
+        self._fin_allocation = allocate
 
     def reset(self, measurement: Measurement) -> None:
         """Start a run at ``measurement``: observers from the initial estimates, integrals zero.
@@ -346,7 +357,8 @@ class _TrackingController:
         X_unsat = X_law + st.varsigma if self._couple else X_law
         Xmax = self._Xmax
         X_sat = Xmax if X_unsat > Xmax else (-Xmax if X_unsat < -Xmax else X_unsat)
-        fins, status = self.allocator.allocate(tau_qd, u_hat)
+        alloc = self._fin_allocation
+        fins, status = self.allocator.allocate(tau_qd, u_hat) if alloc is None else alloc(tau_qd, u_hat)
         # rates for the next interval
         dfins = m.fins if self._dob_measured else fins
         d1, d2, d3, d4 = float(dfins[0]), float(dfins[1]), float(dfins[2]), float(dfins[3])

@@ -5,6 +5,13 @@ The policy turns the task's named observation into the controller's
 no linear velocities, Assumption 3) and the controller's ``Command`` into the task's action
 ``[thrust, fin1..fin4]``. It learns which fins are stuck, and the allocation weight xi, from the
 scenario, because the paper assumes the fault is known (Section 4.4).
+
+Beyond the paper, on free (6-DOF) tasks the policy by default adds the horizontal-plane and roll
+stabiliser of :mod:`xauv_mj.lateral_control` (``lateral="hold"``): its roll and yaw demands are
+allocated together with the controller's pitch demand tau_qd by
+:class:`xauv_mj.allocation.ThreeAxisFinAllocator`, replacing eq. (39). It reads the lateral
+deviation, heading, roll and the gyro rates p, r, still no linear velocity. ``lateral="none"``
+is exactly the paper's controller, the only choice on planar and paper tasks.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import numpy as np
 from xauv_mj.params import VehicleParams
 
 CONTROLLERS = ("proposed", "pid", "smc")
+LATERAL_MODES = ("hold", "none")
 
 
 def _default_factory():
@@ -58,6 +66,15 @@ class ControllerPolicy:
     params : the vehicle model the controller is designed with.
     options : passed through to ``make_controller``.
     controller_factory : replaces ``xauv_mj.controllers.make_controller`` (tests, extensions).
+    free : whether the task is a free (6-DOF) one, whose observation has the lateral entries.
+    lateral : 'hold' (the 6-DOF stabiliser, beyond the paper) or 'none' (the paper's controller
+        alone); default 'hold' on free tasks and 'none' otherwise.
+    lateral_gains : :class:`xauv_mj.lateral_control.LateralGains` for the hold.
+    axis_weights : (w_K, w_M, w_N) of the three-axis allocator (default
+        :data:`xauv_mj.allocation.DEFAULT_AXIS_WEIGHTS`).
+    demand_limit : the allocator's demand limit, in multiples of the attainable moment range
+        (None: off). 2 was measured best among 0.5, 1, 1.5, 2, 3 on the 6-DOF nominal, case 5
+        and case 8 runs (at 0.5-1 the pitch demand is cut too early).
     """
 
     def __init__(
@@ -70,6 +87,11 @@ class ControllerPolicy:
         params: VehicleParams = VehicleParams(),
         options: Mapping[str, Any] | None = None,
         controller_factory: Callable[..., Any] | None = None,
+        free: bool = False,
+        lateral: str | None = None,
+        lateral_gains: Any = None,
+        axis_weights: Any = None,
+        demand_limit: float | None = 2.0,
     ):
         if controller not in CONTROLLERS:
             raise ValueError(f"unknown controller {controller!r}; expected one of {list(CONTROLLERS)}")
@@ -87,6 +109,40 @@ class ControllerPolicy:
         self.controller = factory(controller, **kwargs)
         self._measurement = _measurement_class()
         self._action = np.zeros(5)
+        self.free = bool(free)
+        if lateral is None:
+            lateral = "hold" if self.free else "none"
+        if lateral not in LATERAL_MODES:
+            raise ValueError(f"unknown lateral mode {lateral!r}; expected one of {list(LATERAL_MODES)}")
+        if lateral == "hold" and not self.free:
+            raise ValueError("lateral='hold' needs a free (6-DOF) task: planar and paper tasks have no "
+                             "lateral, heading or roll to hold")
+        self.lateral = lateral
+        self.lateral_hold = None
+        self.allocator3 = None
+        self._lat_tau = (0.0, 0.0)
+        if lateral == "hold":
+            self._setup_hold(xi, stuck, lateral_gains, axis_weights, demand_limit)
+
+    def _setup_hold(self, xi, stuck, lateral_gains, axis_weights, demand_limit) -> None:
+        from xauv_mj.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocator
+        from xauv_mj.lateral_control import LateralGains, LateralHold
+
+        hook = getattr(self.controller, "set_fin_allocation", None)
+        if hook is None:
+            raise ValueError(f"lateral='hold' needs a controller with set_fin_allocation, got {self.controller!r}")
+        self.lateral_hold = LateralHold(LateralGains() if lateral_gains is None else lateral_gains)
+        self.allocator3 = ThreeAxisFinAllocator(
+            xi=xi, weights=DEFAULT_AXIS_WEIGHTS if axis_weights is None else axis_weights, stuck_fins=stuck or None,
+            demand_limit=demand_limit,
+        )
+        alloc = self.allocator3.allocate
+
+        def allocate(tau_qd: float, u_hat: float):
+            K_d, N_d = self._lat_tau
+            return alloc((K_d, tau_qd, N_d), u_hat)
+
+        hook(allocate)
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> "ControllerPolicy":
@@ -97,6 +153,7 @@ class ControllerPolicy:
             scenario=task.scenario,
             trajectory=task.trajectory,
             control_timestep=env.control_timestep(),
+            free=bool(getattr(task, "free", False)),
             **kwargs,
         )
 
@@ -115,9 +172,19 @@ class ControllerPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The action ``[thrust, fin1..fin4]`` for ``timestep``; the first step of an episode resets."""
-        m = self.measurement(timestep.observation)
-        if timestep.first():
+        obs = timestep.observation
+        m = self.measurement(obs)
+        first = timestep.first()
+        if first:
             self.controller.reset(m)
+        hold = self.lateral_hold
+        if hold is not None:
+            if first:
+                hold.reset(m.t)
+            self._lat_tau = hold.step(
+                m.t, float(obs["lateral"]), float(obs["heading"]), float(obs["roll"]),
+                float(obs["roll_rate"]), float(obs["yaw_rate"]),
+            )
         cmd = self.controller.step(m)
         a = self._action = np.empty(5)
         a[0] = cmd.thrust
@@ -126,4 +193,7 @@ class ControllerPolicy:
 
     def diagnostics(self) -> dict:
         """The controller's internal signals of the last step (observer estimates, desired values)."""
-        return self.controller.diagnostics()
+        d = self.controller.diagnostics()
+        if self.lateral_hold is not None:
+            d.update(self.lateral_hold.diagnostics())
+        return d
