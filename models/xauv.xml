@@ -35,8 +35,8 @@
         <!-- Fin i: body y axis is its outward radial axis; hinge sign sigma_i of FinGeometry. -->
         <joint type="hinge" range="-0.5235987756 0.5235987756" damping="0" armature="0"/>
         <geom type="box" size="0.03735 0.0425 0.004482" pos="0 0.0425 0" material="fin"/>
-        <!-- Position servo: kp, kv give about 30 rad/s, damping ratio 1 for a 0.1 kg fin. -->
-        <position kp="0.042" kv="0.0028" ctrlrange="-0.5235987756 0.5235987756"/>
+        <!-- Position servo: kp, kv give about 60 rad/s, damping ratio 1 for a 0.1 kg fin (see ActuatorParams). -->
+        <position kp="0.168" kv="0.0056" ctrlrange="-0.5235987756 0.5235987756"/>
       </default>
       <default class="thruster">
         <motor ctrlrange="-6.48 6.48" gear="1 0 0 0 0 0"/>

@@ -161,7 +161,7 @@ def test_servo_bandwidth():
     I = M[3, 3]
     kp = m.actuator_gainprm[1, 0]
     kv = -m.actuator_biasprm[1, 2]
-    assert math.sqrt(kp / I) == pytest.approx(30.0, rel=0.01)
+    assert math.sqrt(kp / I) == pytest.approx(60.0, rel=0.01)
     assert kv / (2 * math.sqrt(kp * I)) == pytest.approx(1.0, abs=0.02)
 
 

@@ -13,7 +13,7 @@ from xauv_mj.disturbances import case2
 from xauv_mj.errors import DivergenceError
 from xauv_mj.hydrodynamics import fin_wrench_matrix
 from xauv_mj.paper_model import fin_force_moment
-from xauv_mj.params import FinGeometry, LateralParams, VehicleParams
+from xauv_mj.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
 from xauv_mj.physics import load_physics
 
 P = VehicleParams()
@@ -246,7 +246,12 @@ def test_servo_fins_lag_then_settle():
     ph.set_planar_state([0.0, 10.0, 0.0, 1.0, 0.0, 0.0])
     ph.set_control(0.0, [0.1, 0.1, 0.1, 0.1])
     ph.step(4)  # 0.02 s
-    assert np.all(ph.fin_angles() < 0.03)  # omega_n = 30 rad/s: far from the target yet
+    # A critically damped servo at omega_n = sqrt(kp / I) reaches 1 - (1 + w t) exp(-w t) of a step
+    # (0.34 at 60 rad/s after 0.02 s); 0.005 rad covers zeta = 0.99 and the discrete 0.005 s step.
+    a = ActuatorParams()
+    w_n = math.sqrt(a.fin_servo_kp / (a.fin_mass * FinGeometry().chord**2 * (1 + 0.12**2) / 12))
+    expected = 0.1 * (1 - (1 + w_n * 0.02) * math.exp(-w_n * 0.02))
+    np.testing.assert_allclose(ph.fin_angles(), expected, atol=5e-3)
     ph.step(100)  # 0.52 s
     np.testing.assert_allclose(ph.fin_angles(), 0.1, atol=1e-3)
 

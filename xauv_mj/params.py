@@ -199,10 +199,14 @@ class ActuatorParams:
     """Fin servos and propeller of the MuJoCo model. Bandwidths are modelling choices."""
 
     # Fin servo: a position servo on each hinge. With the 0.1 kg fin's hinge inertia
-    # m c^2 (1 + 0.12^2) / 12 = 4.72e-5 kg m^2 these give omega_n = sqrt(kp / I) = 30 rad/s (4.8 Hz)
-    # and damping ratio kv / (2 sqrt(kp I)) = 0.99: a 10-90 % step rise of about 0.11 s, similar
-    # to the 0.1 s fin lag of Fossen's remus100, and stable with explicit Euler for dt <= 0.01 s.
-    fin_servo_kp: float = 0.042  # N m/rad, position-servo stiffness (modelling choice)
-    fin_servo_kv: float = 0.0028  # N m s/rad, its damping (modelling choice)
+    # m c^2 (1 + 0.12^2) / 12 = 4.72e-5 kg m^2 these give omega_n = sqrt(kp / I) = 60 rad/s (9.5 Hz)
+    # and damping ratio kv / (2 sqrt(kp I)) = 0.99: a 10-90 % step rise of about 0.06 s.
+    # Why not slower: the paper's pitch law (mu_q = sigma_q = 10) limit-cycles behind a slower
+    # servo. Measured on the nominal run (planar, dt 0.005 s): at 30 rad/s (0.11 s rise, like the
+    # 0.1 s fin lag of Fossen's remus100) the fins oscillate with 5.0 deg RMS lag and a mean fin
+    # rate of 22 deg/s; at 37.5 rad/s still 3.7 deg; from 45 rad/s up the lag is 0.1 deg and the
+    # fins are steady. With the default 0.005 s physics step the servo settles for steps up to 0.0075 s.
+    fin_servo_kp: float = 0.168  # N m/rad, position-servo stiffness (modelling choice, see above)
+    fin_servo_kv: float = 0.0056  # N m s/rad, its damping (modelling choice, see above)
     fin_mass: float = 0.10  # kg per fin (part of VehicleParams.m)
     propeller_gear: float = 1.0  # thrust actuator gear (ctrl is newtons)

@@ -16,8 +16,9 @@ Default physics timestep: 0.005 s, 4 steps per 0.02 s control step. Stepping rea
 semi-implicit Euler as leapfrog (see :meth:`AUVPhysics.step`), second-order accurate: against the
 RK4 solution of the paper ODE the planar model stays within 0.15 mm and 0.001 deg over 60 s at
 0.005 s (tests/test_equivalence.py), far inside the 1 cm / 0.2 deg requirement; the fin servos
-(30 rad/s) are resolved with omega h = 0.15; and a 150 s closed-loop episode is 30 000 steps of
-about 7 us, 0.2 s of physics. A larger step (0.01 s) still works (servo stable, 0.9 mm / 0.005 deg).
+(60 rad/s) are resolved with omega h = 0.3; and a 150 s closed-loop episode is 30 000 steps of
+about 7 us, 0.2 s of physics. The servo fins need a step of 0.0075 s or less (at 0.008 s they no
+longer settle, at 0.01 s they diverge); with ideal fins 0.01 s still gives 0.9 mm / 0.005 deg.
 """
 
 from __future__ import annotations
