@@ -118,6 +118,8 @@ class SceneRenderer:
             model.vis.quality.offsamples = saved
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._scene = mujoco.MjvScene(model, maxgeom=model.ngeom + max_extra_geoms + 100)
+        # MuJoCo draws the scene's <map fogstart/fogend> only when asked: it is the water's depth cue.
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = 1
         self._opt = mujoco.MjvOption()
         self._pert = mujoco.MjvPerturb()
         self._cam = mujoco.MjvCamera()
