@@ -141,16 +141,15 @@ def _deg(a):
 
 def test_six_dof_nominal_tracks_with_the_hold():
     r, log, ss = _run("nominal", "hold")
-    # Measured 7.3 mm AVE, 21 mm MAX (planar MuJoCo: 16 mm, 22 mm); bounds are 2x for the plant
-    # retuning going on in hydrodynamics.py.
+    # Measured 6.9 mm AVE, 18.7 mm MAX; bounds about 2x, since the plant is still being tuned.
     assert r.statistics["AVE"] <= 0.015 and r.statistics["MAX"] <= 0.045
     # Heading: measured 2.4 deg at most (start: fins saturated by the pitch demand at u = 0.1-0.7 m/s),
-    # 0.04 deg after 50 s; lateral deviation 84 mm at most, 2 mm after 50 s.
+    # 0.01 deg after 50 s; lateral deviation 85 mm at most, 1 mm after 50 s.
     assert _deg(log["yaw"]) <= 5.0 and _deg(log["yaw"][ss]) <= 1.0
     assert np.max(np.abs(log["y"])) <= 0.2 and np.max(np.abs(log["y"][ss])) <= 0.02
-    # Roll: measured 10.5 deg during the start (full thrust's 0.54 N m propeller torque against a
-    # roll authority of 0.83 u^2 N m/rad), 0.7 deg after 50 s.
-    assert _deg(log["roll"]) <= 15.0 and _deg(log["roll"][ss]) <= 2.0
+    # Roll: measured 10.4 deg during the start (full thrust's 0.54 N m propeller torque against a
+    # roll authority of 0.83 u^2 N m/rad), 0.4 deg after 50 s.
+    assert _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 1.0
 
 
 def test_six_dof_nominal_drifts_without_the_hold():
@@ -162,19 +161,20 @@ def test_six_dof_nominal_drifts_without_the_hold():
 
 def test_six_dof_stuck_fin_case5_excursions_are_bounded():
     # Fin 1 stuck at +10 deg adds (K, M, N) = u^2 (-0.072, -0.38, -0.38) N m. Measured with the
-    # hold: yaw 3.4 deg, roll 11.6 deg (start), 4.0 deg after 50 s, |y| 0.12 m. (Without it: 180 deg
-    # of yaw, 39 deg of roll.) Depth is not held: with the yaw moment balanced the three free
-    # fins reach about 1.5 u^2 N m of pitch moment, less than the ~1.8 N m trim of planar case 5,
-    # so the allocator's yaw-first priority gives up depth (AVE about 7 m; see the report).
+    # hold: yaw 3.3 deg, roll 12.0 deg (start), 4.4 deg after 50 s, |y| 0.12 m. (Without it: 180 deg
+    # of yaw, 27 deg of roll.) Depth is not held: with the yaw moment balanced the three free fins
+    # reach at most 1.52 u^2 N m of pitch moment (a linear programme; fins at -10, -30, +30 deg),
+    # less than the 1.80 N m trim of planar case 5 (fins 2-4 at 19.2 deg), so the allocator's
+    # yaw-first priority gives up depth (AVE 7.5 m, deeper than the reference).
     r, log, ss = _run("case5", "hold")
-    assert _deg(log["yaw"]) <= 6.0 and _deg(log["roll"]) <= 15.0 and _deg(log["roll"][ss]) <= 6.0
+    assert _deg(log["yaw"]) <= 6.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 8.0
     assert np.max(np.abs(log["y"])) <= 0.3
     assert np.all(log["fins"][:, 0] == pytest.approx(10.0 * _DEG, abs=1e-9))
 
 
 def test_six_dof_two_stuck_fins_case8_tracks_with_the_hold():
     # Fins 1 and 2 stuck at 0: yaw and roll share delta_3 + delta_4. Measured 6.5 mm AVE, yaw
-    # 2.2 deg, roll 12.1 deg (start) and 2.9 deg after 50 s; bounds about 2x.
+    # 2.1 deg, roll 12.2 deg (start) and 2.8 deg after 50 s; bounds about 2x (1.6x on the start roll).
     r, log, ss = _run("case8", "hold")
     assert r.statistics["AVE"] <= 0.015
-    assert _deg(log["yaw"]) <= 5.0 and _deg(log["roll"]) <= 15.0 and _deg(log["roll"][ss]) <= 5.0
+    assert _deg(log["yaw"]) <= 5.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 6.0

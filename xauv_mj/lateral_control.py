@@ -50,13 +50,14 @@ class LateralGains:
 
     - yaw: J_z psi'' = N with the PID law puts a triple pole at -omega_psi:
       k_r = 3 J_z omega, k_psi = 3 J_z omega^2, k_ipsi = J_z omega^3, omega_psi = 1 rad/s (the
-      heading settles in about 6 s). Measured on the 6-DOF nominal run: omega_psi = 0.5 leaves a
-      lightly damped lateral oscillation (+-9 deg, +-0.4 m after 50 s), 1.0 damps it (0.2 deg,
-      7 mm). Large heading errors ask for more than the fins have; the allocator's demand
-      limit keeps that from overriding its priorities.
+      heading settles in about 6 s). Measured on the 6-DOF nominal run (pitch-first weights, no
+      demand limit): omega_psi = 0.5 leaves a lightly damped lateral oscillation (+-9 deg,
+      +-0.4 m after 50 s), 1.0 damps it (0.2 deg, 7 mm), 1.5 changes little more. Large heading
+      errors ask for more than the fins have; the allocator's demand limit keeps that from
+      overriding its priorities.
     - lateral LOS: y' ~ U psi and psi -> -y / Delta_h give a time constant Delta_h / U; Delta_h =
-      6 U / omega_psi with U = 1 m/s keeps it six times slower than the heading loop (4 m and
-      8 m were measured within a factor 2 of 6 m).
+      6 U / omega_psi with U = 1 m/s keeps it six times slower than the heading loop (same runs:
+      Delta_h = 4 m and 8 m left 0.6 and 0.2 deg of heading after 50 s, 6 m 0.2 deg).
     - roll: hydrostatics already give J_x phi'' + W z_g phi = K with omega_0 = sqrt(W z_g / J_x) =
       4.9 rad/s but almost no damping (only K_p|p|); the law adds damping ratio zeta_phi = 0.7 at
       omega_0 (k_p = 2 zeta omega_0 J_x), no extra stiffness (k_phi = 0: the weak roll column,

@@ -73,8 +73,11 @@ class ControllerPolicy:
     axis_weights : (w_K, w_M, w_N) of the three-axis allocator (default
         :data:`xauv_mj.allocation.DEFAULT_AXIS_WEIGHTS`).
     demand_limit : the allocator's demand limit, in multiples of the attainable moment range
-        (None: off). 2 was measured best among 0.5, 1, 1.5, 2, 3 on the 6-DOF nominal, case 5
-        and case 8 runs (at 0.5-1 the pitch demand is cut too early).
+        (None: off). Measured on the 6-DOF runs with the default weights: without it the paper's
+        pitch demand winds up far beyond reach and the nominal start yaws 14 deg (case 8: 24
+        deg); 2 gives 2.4 deg (2.2 deg); 3 lets the heading swing more (3.8 deg nominal, 4.9 deg
+        in case 5 against 3.4 deg); 0.5 cuts the pitch demand too early (case 5 depth error
+        13 m against 7.5 m).
     """
 
     def __init__(
