@@ -70,8 +70,11 @@ def test_unwritable_output_folder_exits_2(tmp_path, capsys):
 
 
 def test_console_script_entry_point_runs(tmp_path):
+    # Run outside the checkout: there `python -m` would put the source tree first on sys.path, and
+    # the source tree keeps tasks/ beside xauv_mj/ (pyproject installs it inside the package).
     proc = subprocess.run([sys.executable, "-m", "xauv_mj.cli", "run", "nominal", "--plant", "paper", "--duration",
-                           "0.2", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120)
+                           "0.2", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "wrote" in proc.stdout
 
