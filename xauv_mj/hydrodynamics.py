@@ -134,6 +134,12 @@ class _HydroBase:
         self._qfa, self._qfs, self._M = data.qfrc_applied, data.qfrc_smooth, data.M
         self._act_force = data.actuator_force
         self._xmat = data.xmat[model.body("hull").id]
+        # Memoryviews of the same buffers for the hot path: an element read or write through one
+        # costs ~30 ns, through the ndarray ~120 ns, a 6-slice assignment ~400 ns (measured).
+        self._qpos_mv, self._qvel_mv = memoryview(data.qpos), memoryview(data.qvel)
+        self._qfa_mv, self._qfs_mv = memoryview(data.qfrc_applied), memoryview(data.qfrc_smooth)
+        self._M_mv, self._act_force_mv = memoryview(data.M), memoryview(data.actuator_force)
+        self._xmat_mv = memoryview(self._xmat)
 
     def set_disturbance(self, disturbance: Disturbance | None) -> None:
         """Use ``disturbance(t, u, w, q) -> (d_u, d_w, d_q)``; None or no_disturbance switch it off."""
@@ -227,8 +233,8 @@ class PlanarHydrodynamics(_HydroBase):
         """
         (Xuu, Xwq, Xqq, Zww, Zqq, Zuq, Zuw, Mww, Mqq, Muq, Muw, hm, xb, zb, B,
          Z1, Z2, Z3, Z4, M1, M2, M3, M4, au, aw, aq, auq, awq, mass) = self._coef
-        _, _, th, d1, d2, d3, d4 = self._qpos.tolist()
-        xd, zd, q, _, _, _, _ = self._qvel.tolist()
+        _, _, th, d1, d2, d3, d4 = self._qpos_mv.tolist()
+        xd, zd, q, _, _, _, _ = self._qvel_mv.tolist()
         c = math.cos(th)
         s = math.sin(th)
         u = c * xd - s * zd
@@ -256,15 +262,15 @@ class PlanarHydrodynamics(_HydroBase):
             M += dq * self.I_q
         gx = c * X + s * Z
         gz = c * Z - s * X
-        qfa = self._qfa
+        qfa = self._qfa_mv
         qfa[0] = gx
         qfa[1] = gz
         qfa[2] = M
         for i in self.locked_fins:
             qfa[3 + i] = 0.0
         mujoco.mj_fwdAcceleration(self._m, d)
-        y = self._qfs.tolist()
-        Mv = self._M.tolist()
+        y = self._qfs_mv.tolist()
+        Mv = self._M_mv
         g1, g2, g3, g4 = self._fin_g
         S = Mv[self.adr_thth] - self._fin_corr[0]
         r = y[2] - (g1 * y[3] + g2 * y[4] + g3 * y[5] + g4 * y[6])
@@ -395,9 +401,9 @@ class FreeHydrodynamics(_HydroBase):
          R11, R22, R33, X11, X12, X13, X22, X23, X33,
          ml1, ml2, ml3, L12, L23, L32) = self._coef
         d = self._d
-        qp = self._qpos.tolist()
-        qv = self._qvel.tolist()
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat.tolist()
+        qp = self._qpos_mv
+        qv = self._qvel_mv.tolist()
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat_mv.tolist()
         vx, vy, vz, wx, wy, wz = qv[0], qv[1], qv[2], qv[3], qv[4], qv[5]
         vbx = r00 * vx + r10 * vy + r20 * vz
         vby = r01 * vx + r11 * vy + r21 * vz
@@ -410,7 +416,7 @@ class FreeHydrodynamics(_HydroBase):
         X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + Xvr * v * r + Xrr * r * r + bx
         Y = Yvv * v * abs(v) + Yrr * r * abs(r) + Yuv * u * v + Yur * u * r + by + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
         Z = Zww * w * abs(w) + Zqq * q * abs(q) + Zuq * u * q + Zuw * u * w + bz + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
-        K = Kpp * pp * abs(pp) + Kprop * self._act_force.item(0) - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
+        K = Kpp * pp * abs(pp) + Kprop * self._act_force_mv[0] - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
         M = (
             hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
             + zb * bx - xb * bz + u2 * (gm1 * d1 + gm2 * d2 + gm3 * d3 + gm4 * d4)
@@ -435,13 +441,13 @@ class FreeHydrodynamics(_HydroBase):
         gx = r00 * Fx + r01 * Fy + r02 * Fz
         gy = r10 * Fx + r11 * Fy + r12 * Fz
         gz = r20 * Fx + r21 * Fy + r22 * Fz
-        qfa = self._qfa
-        qfa[0:6] = (gx, gy, gz, Tx, Ty, Tz)
+        qfa = self._qfa_mv
+        qfa[0], qfa[1], qfa[2], qfa[3], qfa[4], qfa[5] = gx, gy, gz, Tx, Ty, Tz
         for i in self.locked_fins:
             qfa[6 + i] = 0.0
         mujoco.mj_fwdAcceleration(self._m, d)
-        y = self._qfs.tolist()
-        Mv = self._M.tolist()
+        y = self._qfs_mv.tolist()
+        Mv = self._M_mv
         a11, a22, a33, a12, a13, a23 = self._adr
         f11, f12, f13, f22, f23, f33 = self._fin_corr
         h11, h22, h33 = Mv[a11] - f11, Mv[a22] - f22, Mv[a33] - f33
@@ -486,14 +492,12 @@ class FreeHydrodynamics(_HydroBase):
         A4 = R11 * o1
         A5 = L12 * n1 + L32 * n3 + R22 * o2
         A6 = L23 * n2 + R33 * o3
-        qfa[0:6] = (
-            gx - (r00 * A1 + r01 * A2 + r02 * A3),
-            gy - (r10 * A1 + r11 * A2 + r12 * A3),
-            gz - (r20 * A1 + r21 * A2 + r22 * A3),
-            Tx - A4,
-            Ty - A5,
-            Tz - A6,
-        )
+        qfa[0] = gx - (r00 * A1 + r01 * A2 + r02 * A3)
+        qfa[1] = gy - (r10 * A1 + r11 * A2 + r12 * A3)
+        qfa[2] = gz - (r20 * A1 + r21 * A2 + r22 * A3)
+        qfa[3] = Tx - A4
+        qfa[4] = Ty - A5
+        qfa[5] = Tz - A6
         for i in self.locked_fins:
             k1, k2, k3 = self._fin_k[i]
             qfa[6 + i] = k1 * o1 + k2 * o2 + k3 * o3 - y[6 + i]

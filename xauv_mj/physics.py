@@ -282,6 +282,10 @@ class AUVPhysics(dm_mujoco.Physics):
         self._hydro.bind(m, self.data.ptr)
         self._a0 = np.zeros(m.nv)  # acceleration of a call's first step
         self._a_prev = np.zeros(m.nv)  # acceleration of the step before the last
+        # Byte views for copies in step(): a memoryview slice copy costs ~0.1 us, mju_copy ~0.45 us.
+        self._qvel_bytes = memoryview(self.data.qvel).cast("B")
+        self._qacc_bytes = memoryview(self.data.qacc).cast("B")
+        self._a_prev_bytes = memoryview(self._a_prev).cast("B")
         self._fin_qpos = list(self._hydro.fin_qpos)
         self._fin_dof = list(self._hydro.fin_dof)
         self._fin_max = float(params.fin_max)
@@ -393,6 +397,7 @@ class AUVPhysics(dm_mujoco.Physics):
         locked = bool(hydro.locked_fins)
         qpos, qvel, qacc = d.qpos, d.qvel, d.qacc
         a0, a_prev = self._a0, self._a_prev
+        qvel_bytes, qacc_bytes, a_prev_bytes = self._qvel_bytes, self._qacc_bytes, self._a_prev_bytes
         h = m.opt.timestep
         h2 = 0.5 * h
         last = nstep - 1
@@ -406,13 +411,14 @@ class AUVPhysics(dm_mujoco.Physics):
             mujoco.mj_fwdVelocity(m, d)
             for k in range(nstep):
                 if k:
+                    v_half = bytes(qvel_bytes)  # v(t - h/2), restored exactly below
                     mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
                     mujoco.mj_fwdVelocity(m, d)
                     mujoco.mj_fwdActuation(m, d)
                     hydro.apply()
-                    mujoco.mju_addToScl(qvel, qacc, -h2)  # back to v(t - h/2)
+                    qvel_bytes[:] = v_half  # back to v(t - h/2)
                     if k == last:
-                        mujoco.mju_copy(a_prev, qacc)
+                        a_prev_bytes[:] = qacc_bytes
                     mujoco.mj_step2(m, d)
                     if k == 1:
                         # The first half kick used a(t0); it should have used a(t0 + h/4).
