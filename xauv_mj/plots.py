@@ -192,7 +192,7 @@ def plant_overlay(path: str, logs: Mapping[str, Log], title: str) -> str:
         axes[1, 0].plot(log["t"], log["thrust"], color=c, label=lab, linewidth=1.0)
         if plant == "mujoco-6dof":
             axes[1, 1].plot(log["t"], np.degrees(log["roll"]), color=c, label="roll (deg)")
-            axes[1, 1].plot(log["t"], np.degrees(log["yaw"]), color=c, linestyle="--", label="yaw (deg)")
+            axes[1, 1].plot(log["t"], np.degrees(np.unwrap(log["yaw"])), color=c, linestyle="--", label="yaw (deg)")
             axes[1, 1].plot(log["t"], 100.0 * log["y"], color=c, linestyle=":", label="lateral y (cm)")
     axes[0, 0].set_ylabel("position error (m)")
     axes[0, 0].set_yscale("log")

@@ -26,6 +26,7 @@ from xauv_mj.tasks.scenarios import SWEEP_ANGLES_DEG, Scenario, scenario, stuck_
 Log = Mapping[str, np.ndarray]
 
 PLANTS = ("paper", "mujoco", "mujoco-6dof")  # the reference first: differences are taken to it
+PLANT_SHORT = {"paper": "ODE", "mujoco": "planar", "mujoco-6dof": "6-DOF"}
 XI_SWEEP = tuple(round(0.1 * k, 1) for k in range(1, 11))  # 0.1 .. 1.0 on case 8
 # --quick keeps every figure and claim but samples the sweeps coarsely and stops soon after the
 # steady-state window opens, so that the whole pipeline runs inside the test suite.
@@ -42,13 +43,17 @@ class Run:
     scenario: Scenario
     controller: str = "proposed"
     plant: str = "paper"
+    # 6-DOF only: None takes the policy's default (the heading and roll hold, beyond the paper);
+    # "none" is the paper's vertical-plane controller alone.
+    lateral: str | None = None
 
     @property
     def key(self) -> str:
         """A file-name-safe identity of the run."""
         s = self.scenario
         name = s.name.replace("+", "p").replace("-", "m")
-        return f"{self.plant}_{self.controller}_{name}_xi{s.xi:.2f}_T{s.time_limit:.0f}"
+        lateral = f"_lat{self.lateral}" if self.lateral else ""
+        return f"{self.plant}_{self.controller}_{name}_xi{s.xi:.2f}_T{s.time_limit:.0f}{lateral}"
 
 
 def xi_case8(xi: float) -> Scenario:
@@ -79,6 +84,8 @@ def paper_runs(scenarios: Mapping[str, Scenario], plants: Sequence[str] = PLANTS
     for plant in plants:
         runs += [Run(scenarios["nominal"], c, plant) for c in CONTROLLERS[1:]]
         runs += [Run(s, "proposed", plant) for s in scenarios.values()]
+        if plant == "mujoco-6dof":
+            runs += [Run(scenarios[k], "proposed", plant, lateral="none") for k in ("nominal", "case5")]
     seen: dict[str, Run] = {}
     for r in runs:
         seen.setdefault(r.key, r)
@@ -378,9 +385,10 @@ def make_figures(results: Mapping[str, Log], scenarios: Mapping[str, Scenario], 
 
 
 def _table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
+    def cells(r: Sequence[str]) -> str:
+        return "| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |"  # a bare | would split the cell
+
+    return "\n".join([cells(header), "|" + "---|" * len(header)] + [cells(r) for r in rows])
 
 
 def plant_differences(results: Mapping[str, Log], scenarios: Mapping[str, Scenario],
@@ -400,7 +408,7 @@ def plant_differences(results: Mapping[str, Log], scenarios: Mapping[str, Scenar
             lag = np.asarray(lg["fins_cmd"]) - np.asarray(lg["fins"])
             row[f"servo lag rms {p}"] = float(np.sqrt(np.mean(lag * lag)))
             row[f"max |roll| {p}"] = float(np.max(np.abs(lg["roll"])))
-            row[f"max |yaw| {p}"] = float(np.max(np.abs(lg["yaw"])))
+            row[f"max |yaw| {p}"] = float(np.max(np.abs(np.unwrap(lg["yaw"]))))
             row[f"max |y| {p}"] = float(np.max(np.abs(lg["y"])))
         rows.append(row)
     return rows
@@ -468,10 +476,29 @@ def write_report(path: pathlib.Path, results: Mapping[str, Log], scenarios: Mapp
 
     md += ["", "## Paper model against rigid-body physics", ""]
     diffs = plant_differences(results, scenarios, plants)
-    cols = ["scenario"] + [k for k in diffs[0] if k != "scenario"]
-    md.append(_table(cols, [[d["scenario"]] + [f"{float(d[k]):.4g}" for k in cols[1:]] for d in diffs]))
-    md += ["", "Units: AVE and positions in m, servo lag in rad, roll and yaw in rad. What the differences come from:", ""]
+    cols = [("AVE (cm)", "AVE {}", 100.0, PLANTS), ("max gap to paper ODE (cm)", "max |pos - paper| {}", 100.0, PLANTS[1:]),
+            ("RMS servo lag (deg)", "servo lag rms {}", math.degrees(1.0), PLANTS[1:]),
+            ("max roll (deg)", "max |roll| {}", math.degrees(1.0), PLANTS[2:]),
+            ("max yaw (deg)", "max |yaw| {}", math.degrees(1.0), PLANTS[2:]), ("max lateral y (m)", "max |y| {}", 1.0, PLANTS[2:])]
+    header, keys = ["scenario"], []
+    for title, pattern, scale, which in cols:
+        for p in which:
+            if p in plants:
+                header.append(f"{title}, {PLANT_SHORT[p]}")
+                keys.append((pattern.format(p), scale))
+    md.append(_table(header, [[str(d["scenario"])] + [f"{scale * float(d[k]):.3g}" for k, scale in keys] for d in diffs]))
+    md += ["", "Plants: ODE = the paper's eqs. (1)-(4); planar = MuJoCo rigid body with the paper's 3 DOF, "
+           "articulated fins on servos; 6-DOF = MuJoCo free body with the lateral coefficients and the heading "
+           "and roll hold. What the differences come from:", ""]
     md += explain_differences(diffs, plants)
+    if "mujoco-6dof" in plants:
+        md += ["", "Without the hold (the paper's controller alone on the 6-DOF plant):", ""]
+        rows = []
+        for role in ("nominal", "case5"):
+            lg = results[Run(scenarios[role], "proposed", "mujoco-6dof", lateral="none").key]
+            rows.append((role, _cm(steady_state(lg)["AVE"]), f"{math.degrees(np.max(np.abs(np.unwrap(lg['yaw'])))):.1f}",
+                         f"{math.degrees(np.max(np.abs(lg['roll']))):.1f}", f"{np.max(np.abs(lg['y'])):.2f}"))
+        md.append(_table(("scenario", "AVE (cm)", "max |yaw| (deg)", "max |roll| (deg)", "max |y| (m)"), rows))
 
     if errata_rows:
         md += ["", "## Errata, measured on the closed loop (nominal scenario, paper ODE)", ""]
@@ -499,14 +526,20 @@ def explain_differences(diffs: Sequence[Mapping[str, float | str]], plants: Sequ
                    f"{float(nom['max |pos - paper| mujoco']):.3f} m from the paper ODE's.")
     if "mujoco-6dof" in plants:
         worst = max(by.values(), key=lambda d: float(d["max |roll| mujoco-6dof"]))
-        out.append(f"- 6-DOF coupling: a stuck or asymmetric fin produces roll and yaw that the paper's "
-                   f"vertical-plane allocator ignores. The largest roll is "
-                   f"{math.degrees(float(worst['max |roll| mujoco-6dof'])):.2f} deg (scenario {worst['scenario']}), "
-                   f"with yaw {math.degrees(float(worst['max |yaw| mujoco-6dof'])):.2f} deg and lateral drift "
+        out.append(f"- 6-DOF coupling: the propeller's roll torque and any stuck or asymmetric fin produce roll "
+                   f"and yaw that the paper's vertical-plane allocator ignores; on the 6-DOF plant a heading and "
+                   f"roll hold with a 3-axis allocator (beyond the paper) counters them. Largest roll "
+                   f"{math.degrees(float(worst['max |roll| mujoco-6dof'])):.1f} deg (scenario {worst['scenario']}), "
+                   f"with yaw {math.degrees(float(worst['max |yaw| mujoco-6dof'])):.1f} deg and lateral excursion "
                    f"{float(worst['max |y| mujoco-6dof']):.3f} m.")
-        if nom is not None:
-            out.append(f"- Even without a fault the 6-DOF run leaves the vertical plane by "
-                       f"{float(nom['max |y| mujoco-6dof']):.4f} m (propeller roll torque, numerical asymmetry).")
+        failed = [d for d in diffs if float(d["AVE mujoco-6dof"]) > 0.1]
+        if failed:
+            listed = ", ".join(f"{d['scenario']} {float(d['AVE mujoco-6dof']):.2f} m" for d in failed)
+            out.append(f"- Stuck fins in 6 DOF: with one fin stuck the three others must hold heading and roll "
+                       f"as well as pitch; with the yaw-first priority of the hold, some stuck angles leave too "
+                       f"little pitch authority and depth is lost (steady-state mean error on the 6-DOF plant: "
+                       f"{listed}), while the paper ODE, which has no yaw or roll to hold, tracks all of them.")
+    return out
     return out
 
 
@@ -527,7 +560,8 @@ def episode(run: Run) -> dict[str, np.ndarray]:
     domain = tasks.domain_for_plant(run.plant)
     module = importlib.import_module(f"xauv_mj.tasks.{domain}")
     env = make_environment(run.scenario, module.make_physics, free=domain == "free", random=0)
-    policy = ControllerPolicy.for_environment(env, run.controller)
+    kwargs = {} if run.lateral is None else {"lateral": run.lateral}
+    policy = ControllerPolicy.for_environment(env, run.controller, **kwargs)
     log = dict(run_episode(env, policy))
     for name in _HORIZONTAL:
         log.setdefault(name, np.zeros_like(log["t"]))
