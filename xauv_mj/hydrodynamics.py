@@ -404,7 +404,7 @@ class FreeHydrodynamics(_HydroBase):
         qp = self._qpos_mv
         qv = self._qvel_mv.tolist()
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat_mv.tolist()
-        vx, vy, vz, wx, wy, wz = qv[0], qv[1], qv[2], qv[3], qv[4], qv[5]
+        vx, vy, vz, wx, wy, wz, _, _, _, _ = qv  # free joint (6) and four fin hinges
         vbx = r00 * vx + r10 * vy + r20 * vz
         vby = r01 * vx + r11 * vy + r21 * vz
         vbz = r02 * vx + r12 * vy + r22 * vz
@@ -412,16 +412,17 @@ class FreeHydrodynamics(_HydroBase):
         u, v, w, pp, q, r = vbx, -vby, -vbz, wx, -wy, -wz
         d1, d2, d3, d4 = qp[7], qp[8], qp[9], qp[10]
         u2 = u * u
+        av, aw, aq, ar = abs(v), abs(w), abs(q), abs(r)  # each used twice below
         bx, by, bz = B * r20, -B * r21, -B * r22  # buoyancy, paper body axes
         X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + Xvr * v * r + Xrr * r * r + bx
-        Y = Yvv * v * abs(v) + Yrr * r * abs(r) + Yuv * u * v + Yur * u * r + by + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
-        Z = Zww * w * abs(w) + Zqq * q * abs(q) + Zuq * u * q + Zuw * u * w + bz + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
+        Y = Yvv * v * av + Yrr * r * ar + Yuv * u * v + Yur * u * r + by + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
+        Z = Zww * w * aw + Zqq * q * aq + Zuq * u * q + Zuw * u * w + bz + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
         K = Kpp * pp * abs(pp) + Kprop * self._act_force_mv[0] - zb * by + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
         M = (
-            hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
+            hm * (Mww * w * aw + Mqq * q * aq + Muq * u * q + Muw * u * w)
             + zb * bx - xb * bz + u2 * (gm1 * d1 + gm2 * d2 + gm3 * d3 + gm4 * d4)
         )
-        N = Nvv * v * abs(v) + Nrr * r * abs(r) + Nuv * u * v + Nur * u * r + xb * by + u2 * (gn1 * d1 + gn2 * d2 + gn3 * d3 + gn4 * d4)
+        N = Nvv * v * av + Nrr * r * ar + Nuv * u * v + Nur * u * r + xb * by + u2 * (gn1 * d1 + gn2 * d2 + gn3 * d3 + gn4 * d4)
         if self.disturbance is not None:
             du, dw, dq = self.disturbance(d.time, u, w, q)
             self.last_disturbance = (du, dw, dq)
@@ -453,12 +454,11 @@ class FreeHydrodynamics(_HydroBase):
         h11, h22, h33 = Mv[a11] - f11, Mv[a22] - f22, Mv[a33] - f33
         h12, h13, h23 = Mv[a12] - f12, Mv[a13] - f13, Mv[a23] - f23
         g11, g12, g13, g21, g22, g23, g31, g32, g33, g41, g42, g43 = self._fin_g
-        y6, y7, y8, y9 = y[6], y[7], y[8], y[9]
-        s1 = y[3] - (g11 * y6 + g21 * y7 + g31 * y8 + g41 * y9)
-        s2 = y[4] - (g12 * y6 + g22 * y7 + g32 * y8 + g42 * y9)
-        s3 = y[5] - (g13 * y6 + g23 * y7 + g33 * y8 + g43 * y9)
+        y0, y1, y2, y3, y4, y5, y6, y7, y8, y9 = y
+        s1 = y3 - (g11 * y6 + g21 * y7 + g31 * y8 + g41 * y9)
+        s2 = y4 - (g12 * y6 + g22 * y7 + g32 * y8 + g42 * y9)
+        s3 = y5 - (g13 * y6 + g23 * y7 + g33 * y8 + g43 * y9)
         # Body-frame translational right-hand side.
-        y0, y1, y2 = y[0], y[1], y[2]
         e1 = (r00 * y0 + r10 * y1 + r20 * y2) * Di1
         e2 = (r01 * y0 + r11 * y1 + r21 * y2) * Di2
         e3 = (r02 * y0 + r12 * y1 + r22 * y2) * Di3

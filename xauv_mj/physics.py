@@ -285,7 +285,12 @@ class AUVPhysics(dm_mujoco.Physics):
         # Byte views for copies in step(): a memoryview slice copy costs ~0.1 us, mju_copy ~0.45 us.
         self._qvel_bytes = memoryview(self.data.qvel).cast("B")
         self._qacc_bytes = memoryview(self.data.qacc).cast("B")
+        self._a0_bytes = memoryview(self._a0).cast("B")
         self._a_prev_bytes = memoryview(self._a_prev).cast("B")
+        # Cached views of the buffers step() uses (attribute lookups on MjData cost ~0.1 us each).
+        self._opt = m.opt
+        self._qpos_a, self._qvel_a, self._qacc_a = self.data.qpos, self.data.qvel, self.data.qacc
+        self._qpos_mv, self._qvel_mv = memoryview(self.data.qpos), memoryview(self.data.qvel)
         self._fin_qpos = list(self._hydro.fin_qpos)
         self._fin_dof = list(self._hydro.fin_dof)
         self._fin_max = float(params.fin_max)
@@ -395,62 +400,68 @@ class AUVPhysics(dm_mujoco.Physics):
         m, d = self._m, self._d
         hydro = self._hydro
         locked = bool(hydro.locked_fins)
-        qpos, qvel, qacc = d.qpos, d.qvel, d.qacc
+        qpos, qvel, qacc = self._qpos_a, self._qvel_a, self._qacc_a
         a0, a_prev = self._a0, self._a_prev
         qvel_bytes, qacc_bytes, a_prev_bytes = self._qvel_bytes, self._qacc_bytes, self._a_prev_bytes
-        h = m.opt.timestep
+        h = self._opt.timestep
         h2 = 0.5 * h
         last = nstep - 1
+        # Local names for the calls of the per-step loop (saves a global and an attribute lookup each).
+        apply = hydro.apply
+        fwd_position, fwd_velocity, fwd_actuation = mujoco.mj_fwdPosition, mujoco.mj_fwdVelocity, mujoco.mj_fwdActuation
+        step2, add_to_scl = mujoco.mj_step2, mujoco.mju_addToScl
         warnings = self._warnings  # dm_control's view of data.warning.number
         before = warnings.tolist()
         try:
             if locked and self._hold_fins():
-                mujoco.mj_fwdPosition(m, d)
+                fwd_position(m, d)
             # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward with
             # actuation disabled, which leaves actuator_velocity (servo damping) at 0.
-            mujoco.mj_fwdVelocity(m, d)
-            for k in range(nstep):
-                if k:
-                    v_half = bytes(qvel_bytes)  # v(t - h/2), restored exactly below
-                    mujoco.mju_addToScl(qvel, qacc, h2)  # synchronous v(t)
-                    mujoco.mj_fwdVelocity(m, d)
-                    mujoco.mj_fwdActuation(m, d)
-                    hydro.apply()
-                    qvel_bytes[:] = v_half  # back to v(t - h/2)
-                    if k == last:
-                        a_prev_bytes[:] = qacc_bytes
-                    mujoco.mj_step2(m, d)
-                    if k == 1:
-                        # The first half kick used a(t0); it should have used a(t0 + h/4).
-                        mujoco.mju_addToScl(qvel, qacc, 0.25 * h2)
-                        mujoco.mju_addToScl(qvel, a0, -0.25 * h2)
-                else:
-                    mujoco.mj_fwdActuation(m, d)
-                    hydro.apply()
-                    mujoco.mj_step2(m, d)
-                    # Euler took the full kick v + h a; leapfrog's first kick is h/2.
-                    mujoco.mju_addToScl(qvel, qacc, -h2)
-                    mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
-                    if last:
-                        mujoco.mju_copy(a0, qacc)
+            fwd_velocity(m, d)
+            if nstep > 0:
+                fwd_actuation(m, d)
+                apply()
+                step2(m, d)
+                # Euler took the full kick v + h a; leapfrog's first kick is h/2.
+                add_to_scl(qvel, qacc, -h2)
+                mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
+                if last:
+                    self._a0_bytes[:] = qacc_bytes
                 if locked:
                     self._hold_fins()
-                mujoco.mj_fwdPosition(m, d)
+                fwd_position(m, d)
+            for k in range(1, nstep):
+                v_half = bytes(qvel_bytes)  # v(t - h/2), restored exactly below
+                add_to_scl(qvel, qacc, h2)  # synchronous v(t)
+                fwd_velocity(m, d)
+                fwd_actuation(m, d)
+                apply()
+                qvel_bytes[:] = v_half  # back to v(t - h/2)
+                if k == last:
+                    a_prev_bytes[:] = qacc_bytes
+                step2(m, d)
+                if k == 1:
+                    # The first half kick used a(t0); it should have used a(t0 + h/4).
+                    add_to_scl(qvel, qacc, 0.25 * h2)
+                    add_to_scl(qvel, a0, -0.25 * h2)
+                if locked:
+                    self._hold_fins()
+                fwd_position(m, d)
             # End half kick with a(t - h/4), extrapolated from the last two accelerations.
             if last:
-                mujoco.mju_addToScl(qvel, qacc, 1.75 * h2)
-                mujoco.mju_addToScl(qvel, a_prev, -0.75 * h2)
+                add_to_scl(qvel, qacc, 1.75 * h2)
+                add_to_scl(qvel, a_prev, -0.75 * h2)
             else:
-                mujoco.mju_addToScl(qvel, qacc, h2)
+                add_to_scl(qvel, qacc, h2)
             if locked:
                 self._hold_fins()
-            mujoco.mj_fwdVelocity(m, d)
+            fwd_velocity(m, d)
         except FloatingPointError as e:
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: {e}") from e
         if warnings.tolist() != before:
             self._report_warnings(before)
         # Plain-float checks (sums propagate NaN and inf): much cheaper than numpy calls here.
-        if not (sum(map(abs, qvel.tolist())) < 1e4 and math.isfinite(sum(qpos.tolist()))):
+        if not (sum(map(abs, self._qvel_mv.tolist())) < 1e4 and math.isfinite(sum(self._qpos_mv.tolist()))):
             raise DivergenceError(f"simulation diverged at t = {d.time:.3f} s: qvel {qvel}")
 
     def _report_warnings(self, before: list) -> None:
