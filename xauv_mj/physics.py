@@ -508,10 +508,11 @@ class AUVPhysics(dm_mujoco.Physics):
 
     def body_velocity(self) -> np.ndarray:
         """(u, v, w, p, q, r) in the paper body frame (m/s, rad/s); v, p, r are 0 in planar."""
-        qv = self.velocity_now()
         if self.config == "planar":
-            u, w = frames.planar_velocity_to_body(float(self.data.qpos[2]), float(qv[0]), float(qv[1]))
-            return np.array([u, 0.0, w, 0.0, float(qv[2]), 0.0])
+            qv = self._qvel_mv  # read-only here: no copy needed
+            u, w = frames.planar_velocity_to_body(self._qpos_mv[2], qv[0], qv[1])
+            return np.array([u, 0.0, w, 0.0, qv[2], 0.0])
+        qv = self.velocity_now()
         R = np.zeros(9)
         mujoco.mju_quat2Mat(R, self.data.qpos[3:7])
         v_b = R.reshape(3, 3).T @ qv[0:3]

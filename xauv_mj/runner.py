@@ -22,6 +22,7 @@ import dataclasses  # noqa: E402
 import io  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
+import struct  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -157,28 +158,34 @@ def steady_state_statistics(log: Mapping[str, np.ndarray], t_start: float = STEA
 
 
 class EpisodeRecorder:
-    """Preallocated per-step storage; rows are written with one numpy call each."""
+    """Preallocated per-step storage; each row is written with one struct call."""
 
     def __init__(self, n_max: int, free: bool):
         self.columns = list(BASE_COLUMNS) + (list(FREE_COLUMNS) if free else [])
         self.free = free
         self.n_max = n_max
-        self._rows = np.full((n_max, len(self.columns)), np.nan)
-        self._fins = np.full((n_max, 4), np.nan)
-        self._fins_cmd = np.full((n_max, 4), np.nan)
+        self._width = len(self.columns) + 8  # scalar columns, then fins (4) and fins_cmd (4)
+        self._rows = np.full((n_max, self._width), np.nan)
         self._diag_names: list[str] | None = None
         self._diag = None
         self._diag_scalar = False  # all diagnostics plain floats: a row is list(diag.values())
+        # struct.pack_into writes a row of doubles in ~0.2 us; ndarray row assignment costs ~1 us.
+        self._row_struct = struct.Struct(f"{self._width}d")
+        self._diag_struct = None
+        self._views()
         self.n = 0
+
+    def _views(self) -> None:
+        self._rows_mv = memoryview(self._rows).cast("B")
+        self._diag_mv = None if self._diag is None else memoryview(self._diag).cast("B")
 
     def _grow(self) -> None:
         extra = max(16, self.n_max // 2)
         self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
-        self._fins = np.vstack([self._fins, np.full((extra, 4), np.nan)])
-        self._fins_cmd = np.vstack([self._fins_cmd, np.full((extra, 4), np.nan)])
         if self._diag is not None:
             self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
         self.n_max += extra
+        self._views()
 
     def _diag_row(self, diag: Mapping[str, Any]) -> list[float]:
         if self._diag_scalar:
@@ -190,6 +197,8 @@ class EpisodeRecorder:
                 names.extend([k] if size == 1 else [f"{k}_{i}" for i in range(size)])
             self._diag_names = names
             self._diag = np.full((self.n_max, len(names)), np.nan)
+            self._diag_struct = struct.Struct(f"{len(names)}d")
+            self._diag_mv = memoryview(self._diag).cast("B")
             self._diag_scalar = all(isinstance(v, float) for v in diag.values())
         row: list[float] = []
         for v in diag.values():
@@ -203,20 +212,22 @@ class EpisodeRecorder:
         if self.n >= self.n_max:
             self._grow()
         k = self.n
-        self._rows[k] = row
-        self._fins[k] = fins
-        self._fins_cmd[k] = fins_cmd
+        values = [*row, *fins, *fins_cmd]
+        if len(values) != self._width:
+            raise ValueError(f"a log row has {len(values)} values, expected {self._width}: {values!r}")
+        self._row_struct.pack_into(self._rows_mv, k * self._row_struct.size, *values)
         if diag:
             vals = self._diag_row(diag)
             if len(vals) == self._diag.shape[1]:
-                self._diag[k] = vals
+                self._diag_struct.pack_into(self._diag_mv, k * self._diag_struct.size, *vals)
         self.n += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
         n = self.n
+        nc = len(self.columns)
         out = {name: self._rows[:n, i].copy() for i, name in enumerate(self.columns)}
-        out["fins"] = self._fins[:n].copy()
-        out["fins_cmd"] = self._fins_cmd[:n].copy()
+        out["fins"] = self._rows[:n, nc:nc + 4].copy()
+        out["fins_cmd"] = self._rows[:n, nc + 4:nc + 8].copy()
         if self._diag_names:
             for i, name in enumerate(self._diag_names):
                 if name not in out:
@@ -258,31 +269,33 @@ def run_episode(
     ts = env.reset()
     k = 0
     pending = 0
+    nan4 = [math.nan] * 4
     while True:
         action = policy(ts)
         obs = ts.observation
         t = float(obs["time"])
-        pos = obs["position"]
-        ref = obs["reference"]
-        x, z = float(pos[0]), float(pos[1])
-        x_d, z_d = float(ref[0]), float(ref[1])
+        x, z = obs["position"].tolist()
+        x_d, z_d = obs["reference"].tolist()
         e_x, e_z = x - x_d, z - z_d
-        bv = physics.body_velocity()
+        bv = physics.body_velocity().tolist()
         d = physics.disturbance_now() if has_disturbance else (0.0, 0.0, 0.0)
         a = np.asarray(action, dtype=float)
+        if a.shape == (5,):
+            thrust, *fins_cmd = a.tolist()
+        else:
+            thrust, fins_cmd = math.nan, nan4
         # The first TimeStep carries no reward; log the task's reward of that state instead.
         reward = task.get_reward(physics) if ts.reward is None else float(ts.reward)
         row = [
-            t, x, z, float(obs["pitch"]), float(bv[0]), float(bv[2]), float(obs["pitch_rate"]), x_d, z_d,
-            e_x, e_z, math.sqrt(e_x * e_x + e_z * e_z), reward, float(a[0]) if a.shape == (5,) else math.nan,
+            t, x, z, float(obs["pitch"]), bv[0], bv[2], float(obs["pitch_rate"]), x_d, z_d,
+            e_x, e_z, math.sqrt(e_x * e_x + e_z * e_z), reward, thrust,
             float(d[0]), float(d[1]), float(d[2]),
         ]
         if free:
             _, y, _ = physics.position()
             roll, _, yaw = physics.attitude()
-            row += [float(y), float(bv[1]), float(bv[3]), float(bv[5]), float(roll), float(yaw)]
-        fins_cmd = a[1:] if a.shape == (5,) else (math.nan,) * 4
-        rec.record(row, obs["fin_angles"], fins_cmd, diagnostics() if diagnostics is not None else None)
+            row += [float(y), bv[1], bv[3], bv[5], float(roll), float(yaw)]
+        rec.record(row, obs["fin_angles"].tolist(), fins_cmd, diagnostics() if diagnostics is not None else None)
         if on_step is not None:
             on_step(env, k, row)
         if ts.last():
