@@ -35,7 +35,6 @@ from typing import Any
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
-from dm_control.utils import rewards
 from dm_env import specs
 
 from xauv_mj.disturbances import disturbance_case
@@ -46,6 +45,9 @@ _CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
 _REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
 _REWARD_MARGIN = HullGeometry().length  # (Meters) reward falls to 0.1 one hull length further out
 _DEG = math.pi / 180.0
+_REWARD_VALUE_AT_MARGIN = 0.1
+# rewards.tolerance's gaussian scale, computed as it does; get_reward evaluates its formula with floats.
+_GAUSSIAN_SCALE = float(np.sqrt(-2 * np.log(_REWARD_VALUE_AT_MARGIN)))
 
 ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
@@ -159,7 +161,8 @@ class TrackingTask(control.Task):
         obs["position"] = np.array([x, z])
         obs["pitch"] = np.array(physics.pitch())
         obs["pitch_rate"] = np.array(physics.pitch_rate())
-        obs["fin_angles"] = np.array(physics.fin_angles(), dtype=float)
+        # Both plants return a fresh float array here, so no second copy is needed.
+        obs["fin_angles"] = np.asarray(physics.fin_angles(), dtype=float)
         obs["reference"] = np.array([x_d, z_d])
         if self.free:
             roll, _, yaw = physics.attitude()
@@ -186,8 +189,8 @@ class TrackingTask(control.Task):
         """``rewards.tolerance`` of the position error: 1 inside _REWARD_BOUND, 0.1 one margin beyond."""
         e = self.position_error(physics)
         if e <= _REWARD_BOUND:
-            return 1.0  # tolerance() is exactly 1 in bounds; skipping its numpy calls saves ~8 us a step
-        return float(
-            rewards.tolerance(e, bounds=(0.0, _REWARD_BOUND), margin=_REWARD_MARGIN, sigmoid="gaussian",
-                              value_at_margin=0.1)
-        )
+            return 1.0  # tolerance() is exactly 1 in bounds
+        # rewards.tolerance(e, bounds=(0, _REWARD_BOUND), margin=_REWARD_MARGIN, sigmoid="gaussian",
+        # value_at_margin=0.1) for e above the bound (e >= 0 always), with floats: its numpy calls cost ~7 us.
+        d = (e - _REWARD_BOUND) / _REWARD_MARGIN
+        return math.exp(-0.5 * (d * _GAUSSIAN_SCALE) ** 2)

@@ -473,6 +473,10 @@ class AUVPhysics(dm_mujoco.Physics):
             raise DivergenceError(message)
         logging.warning(message)
 
+    def time(self) -> float:
+        """Simulation time, s (dm_control's, read without its data wrapper)."""
+        return self._d.time
+
     def velocity_now(self) -> np.ndarray:
         """Generalized velocity v(t) at the current time (a copy of data.qvel, see step())."""
         return self.data.qvel.copy()
@@ -484,7 +488,7 @@ class AUVPhysics(dm_mujoco.Physics):
         (This replaces dm_control's ``position()``, which returned qpos; use ``data.qpos`` for that.)
         """
         if self.config == "planar":
-            qp = self.data.qpos
+            qp = self._qpos_mv
             return np.array([qp[0], 0.0, qp[1]])
         return frames.world_to_paper_position(self.data.qpos[0:3])
 
@@ -503,7 +507,7 @@ class AUVPhysics(dm_mujoco.Physics):
     def pitch(self) -> float:
         """Pitch angle theta, rad, positive nose-up."""
         if self.config == "planar":
-            return float(self.data.qpos[2])
+            return self._qpos_mv[2]
         return self.attitude()[1]
 
     def body_velocity(self) -> np.ndarray:
@@ -522,14 +526,14 @@ class AUVPhysics(dm_mujoco.Physics):
 
     def pitch_rate(self) -> float:
         """Body pitch rate q, rad/s (paper frame)."""
-        qv = self.velocity_now()
+        qv = self._qvel_mv  # read-only here: no copy needed
         if self.config == "planar":
-            return float(qv[2])
-        return float(-qv[4])
+            return qv[2]
+        return -qv[4]
 
     def fin_angles(self) -> np.ndarray:
         """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention."""
-        qp = self.data.qpos
+        qp = self._qpos_mv
         return np.array([qp[a] for a in self._fin_qpos])
 
     def fin_commands(self) -> np.ndarray:
