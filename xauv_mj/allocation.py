@@ -232,6 +232,7 @@ class FinAllocator:
             self._upper[k - 1] = a
         np.divide(self._lower, self._scale, out=self._ylo)
         np.divide(self._upper, self._scale, out=self._yhi)
+        self._box = tuple(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin, floats
         self._stuck = dict(stuck)
 
     def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
@@ -261,13 +262,18 @@ class FinAllocator:
         status = s.solve()
         self.last_piqp_status = status
         if status == _SOLVED:
-            x = np.array(s.result.x)  # copy: result.x is a view the next solve overwrites
-            if self._scale != 1.0:
-                x *= self._scale
-            np.minimum(x, self._upper, out=x)
-            np.maximum(x, self._lower, out=x)  # box exact; stuck fins (lower = upper) exact
-            if math.isfinite(x[0] + x[1] + x[2] + x[3]):
-                return x, AllocStatus.SOLVED
+            # Copied out as floats (result.x is a view the next solve overwrites), scaled and clipped
+            # to the box with plain comparisons (NaN passes through to the check below): the box is
+            # exact and stuck fins (lower = upper) are exact. Floats: 4 numpy calls cost ~1.5 us here.
+            sc = self._scale
+            vals = []
+            for v, (lo, hi) in zip(s.result.x.tolist(), self._box):
+                if sc != 1.0:
+                    v *= sc
+                v = hi if v > hi else v
+                vals.append(lo if v < lo else v)
+            if math.isfinite(vals[0] + vals[1] + vals[2] + vals[3]):
+                return np.array(vals), AllocStatus.SOLVED
         self.n_fallbacks += 1
         return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
 

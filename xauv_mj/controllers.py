@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import operator
 from typing import Mapping, Optional
 
 import numpy as np
@@ -56,18 +57,25 @@ class Measurement:
     fins: np.ndarray
 
     def __post_init__(self):
-        for name in _MEAS_SCALARS:
-            v = getattr(self, name)
-            try:
-                ok = math.isfinite(v)
-            except TypeError:
-                ok = False
-            if not ok:
-                raise ValueError(f"measurement {name} must be a finite number, got {v!r}")
+        try:  # all five at once (built once per control step); the loop below names a bad one
+            ok = (math.isfinite(self.t) and math.isfinite(self.x) and math.isfinite(self.z)
+                  and math.isfinite(self.theta) and math.isfinite(self.q))
+        except TypeError:
+            ok = False
+        if not ok:
+            for name in _MEAS_SCALARS:
+                v = getattr(self, name)
+                try:
+                    ok = math.isfinite(v)
+                except TypeError:
+                    ok = False
+                if not ok:
+                    raise ValueError(f"measurement {name} must be a finite number, got {v!r}")
         fins = np.array(self.fins, dtype=float)
         if fins.shape != (4,):
             raise ValueError(f"measurement fins must have shape (4,), got {fins.shape}")
-        if not math.isfinite(fins.sum()):  # a NaN or inf anywhere makes the sum non-finite
+        f1, f2, f3, f4 = fins.tolist()
+        if not math.isfinite(f1 + f2 + f3 + f4):  # a NaN or inf anywhere makes the sum non-finite
             raise ValueError(f"measurement fins must be finite, got {fins!r}")
         fins.flags.writeable = False
         object.__setattr__(self, "fins", fins)
@@ -190,6 +198,7 @@ DIAGNOSTIC_KEYS = (
     "tau_qd", "tau_q", "x_e", "z_e", "v_e", "v_los", "alpha", "alpha_dot", "f", "s_u", "s_q",
     "varsigma", "thrust_unsat", "thrust", "alloc_status",
 )  # fmt: skip
+_diagnostic_values = operator.attrgetter(*DIAGNOSTIC_KEYS)  # state -> tuple, one C call
 
 
 class _TrackingController:
@@ -284,8 +293,7 @@ class _TrackingController:
 
     def diagnostics(self) -> dict[str, float]:
         """The last step's internal signals, as floats (keys: :data:`DIAGNOSTIC_KEYS`)."""
-        st = self.state
-        return {k: float(getattr(st, k)) for k in DIAGNOSTIC_KEYS}
+        return dict(zip(DIAGNOSTIC_KEYS, map(float, _diagnostic_values(self.state))))
 
     def step(self, measurement: Measurement) -> Command:
         """One control step: the thrust and fin angles for the interval that starts now."""
@@ -410,16 +418,13 @@ class _TrackingController:
 
 
 def _check(m: Measurement) -> Measurement:
-    """The measurement, or ValueError naming a non-finite entry (cheap re-check of __post_init__)."""
+    """The measurement, or ValueError if it is none.
+
+    A Measurement is frozen, its fins read-only, and __post_init__ has checked every entry, so
+    finiteness is not checked again here.
+    """
     if not isinstance(m, Measurement):
         raise ValueError(f"expected a Measurement, got {type(m).__name__}")
-    for name in _MEAS_SCALARS:
-        v = getattr(m, name)
-        if not math.isfinite(v):
-            raise ValueError(f"measurement {name} must be finite, got {v!r}")
-    fz = m.fins
-    if not math.isfinite(fz[0] + fz[1] + fz[2] + fz[3]):
-        raise ValueError(f"measurement fins must be finite, got {fz!r}")
     return m
 
 

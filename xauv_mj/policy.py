@@ -162,15 +162,14 @@ class ControllerPolicy:
 
     def measurement(self, observation: Mapping[str, np.ndarray]):
         """The controller's Measurement from the named observation (no velocities are read)."""
-        pos = observation["position"]
-        fins = observation["fin_angles"]
+        x, z = np.asarray(observation["position"], dtype=float).tolist()  # floats in one call
         return self._measurement(
             t=float(observation["time"]),
-            x=float(pos[0]),
-            z=float(pos[1]),
+            x=x,
+            z=z,
             theta=float(observation["pitch"]),
             q=float(observation["pitch_rate"]),
-            fins=fins,
+            fins=observation["fin_angles"],
         )
 
     def __call__(self, timestep) -> np.ndarray:
