@@ -147,6 +147,11 @@ class PaperPhysics(control.Physics):
         s = self._state
         return np.array([s[0], 0.0, s[1]])
 
+    def position_tuple(self) -> tuple[float, float, float]:
+        """:meth:`position` as a tuple of floats."""
+        s = self._state
+        return float(s[0]), 0.0, float(s[1])
+
     def depth(self) -> float:
         return float(self._state[1])
 

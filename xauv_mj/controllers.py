@@ -369,7 +369,7 @@ class _TrackingController:
         fins, status = self.allocator.allocate(tau_qd, u_hat) if alloc is None else alloc(tau_qd, u_hat)
         # rates for the next interval
         dfins = m.fins if self._dob_measured else fins
-        d1, d2, d3, d4 = float(dfins[0]), float(dfins[1]), float(dfins[2]), float(dfins[3])
+        d1, d2, d3, d4 = dfins.tolist() if type(dfins) is np.ndarray else (float(v) for v in dfins)
         u2 = u_hat * u_hat
         Z, M = self._Z, self._M
         tau_w = u2 * (Z[0] * d1 + Z[1] * d2 + Z[2] * d3 + Z[3] * d4)

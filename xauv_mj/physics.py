@@ -292,6 +292,9 @@ class AUVPhysics(dm_mujoco.Physics):
         self._qpos_a, self._qvel_a, self._qacc_a = self.data.qpos, self.data.qvel, self.data.qacc
         self._qpos_mv, self._qvel_mv = memoryview(self.data.qpos), memoryview(self.data.qvel)
         self._fin_qpos = list(self._hydro.fin_qpos)
+        a = self._fin_qpos[0]
+        # The hinges follow each other in qpos (checked): fin_angles() copies one slice view.
+        self._fin_view = self.data.qpos[a:a + 4] if self._fin_qpos == [a, a + 1, a + 2, a + 3] else None
         self._fin_dof = list(self._hydro.fin_dof)
         self._fin_max = float(params.fin_max)
         self._stuck: dict[int, float] = {}
@@ -492,6 +495,13 @@ class AUVPhysics(dm_mujoco.Physics):
             return np.array([qp[0], 0.0, qp[1]])
         return frames.world_to_paper_position(self.data.qpos[0:3])
 
+    def position_tuple(self) -> tuple[float, float, float]:
+        """:meth:`position` as a tuple of floats (the task's per-step read-out, without an array)."""
+        if self.config == "planar":
+            qp = self._qpos_mv
+            return qp[0], 0.0, qp[1]
+        return tuple(self.position().tolist())
+
     def depth(self) -> float:
         """Depth of the CB, m, positive down."""
         return float(self.data.qpos[1] if self.config == "planar" else -self.data.qpos[2])
@@ -533,6 +543,8 @@ class AUVPhysics(dm_mujoco.Physics):
 
     def fin_angles(self) -> np.ndarray:
         """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention."""
+        if self._fin_view is not None:
+            return self._fin_view.copy()
         qp = self._qpos_mv
         return np.array([qp[a] for a in self._fin_qpos])
 

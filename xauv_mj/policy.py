@@ -163,13 +163,10 @@ class ControllerPolicy:
     def measurement(self, observation: Mapping[str, np.ndarray]):
         """The controller's Measurement from the named observation (no velocities are read)."""
         x, z = np.asarray(observation["position"], dtype=float).tolist()  # floats in one call
+        # Positional (t, x, z, theta, q, fins): the field order of Measurement; cheaper than keywords.
         return self._measurement(
-            t=float(observation["time"]),
-            x=x,
-            z=z,
-            theta=float(observation["pitch"]),
-            q=float(observation["pitch_rate"]),
-            fins=observation["fin_angles"],
+            float(observation["time"]), x, z, float(observation["pitch"]), float(observation["pitch_rate"]),
+            observation["fin_angles"],
         )
 
     def __call__(self, timestep) -> np.ndarray:
