@@ -74,3 +74,15 @@ def test_second_run_uses_the_cache(quick):
     assert first["ran"] == first["episodes"] > 0
     # Every episode comes from the cache: only rendering and the errata runs remain.
     assert again["episodes"] == first["episodes"] and again["ran"] == 0
+
+
+def test_cli_rejects_bad_input_with_a_named_value(tmp_path, capsys):
+    from xauv_mj import cli
+
+    assert cli.main(["reproduce", "--jobs", "0", "--out", str(tmp_path / "r")]) == 2
+    assert "jobs must be a positive integer, got 0" in capsys.readouterr().err
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert cli.main(["reproduce", "--out", str(blocker / "sub")]) == 2
+    assert str(blocker / "sub") in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()  # nothing half-made behind the error

@@ -611,7 +611,9 @@ def reproduce(out_dir: str | os.PathLike = "renders/reproduction", jobs: int = 1
             raise ValueError(f"unknown plant {p!r}; expected some of {list(PLANTS)}")
     if "paper" not in plants:
         raise ValueError("the paper plant is the reference of every comparison; include 'paper'")
-    out = pathlib.Path(out_dir)
+    from xauv_mj.runner import ensure_writable_dir
+
+    out = ensure_writable_dir(out_dir)
     t0 = time.perf_counter()
     scenarios = paper_scenarios(quick)
     runs = paper_runs(scenarios, plants)
@@ -651,9 +653,6 @@ def add_subcommand(subparsers) -> None:
 
 
 def _cli(args) -> int:
-    from xauv_mj.runner import ensure_writable_dir
-
-    ensure_writable_dir(args.out)
     result = reproduce(args.out, jobs=args.jobs, quick=args.quick)
     verdicts = [c["confirmed"] for c in json.loads((pathlib.Path(args.out) / "claims.json").read_text())]
     print(f"{result['episodes']} episodes ({result['ran']} run, the rest cached) in {result['wall_time']:.1f} s")
