@@ -258,7 +258,7 @@ class FinAllocator:
             raise ValueError(f"tau_qd and u must be finite, got tau_qd={tau_qd!r}, u={u!r}")
         self._fill(tau_qd, u)
         s = self._solver
-        s.update(P=self._P, c=self._c)
+        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
         status = s.solve()
         self.last_piqp_status = status
         if status == _SOLVED:
@@ -552,7 +552,7 @@ class ThreeAxisFinAllocator:
             K, M, N = self.limit_demand((K, M, N), u)
         self._fill((K, M, N), u)
         s = self._solver
-        s.update(P=self._P, c=self._c)
+        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
         status = s.solve()
         self.last_piqp_status = status
         if status == _SOLVED:

@@ -446,7 +446,7 @@ class ProposedController(_TrackingController):
             st.varsigma = dc.anti_windup_step(
                 st.varsigma, h, st.dX, st.s_u, self._g_u, aw.k, aw.theta, self.options.awc_inner
             )
-        super()._advance(st, h)
+        _TrackingController._advance(self, st, h)  # the base integration (explicit: cheaper than super())
 
     def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
         g = self.gains.surge
