@@ -180,7 +180,7 @@ class FinAllocator:
         if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
             raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
         self._Ms = self._M * self._scale  # torque row per solver unit
-        self._MMt = np.outer(self._Ms, self._Ms)
+        self._MMt = np.asfortranarray(np.outer(self._Ms, self._Ms))  # P's layout: a contiguous ufunc loop
         self._P = np.zeros((N_FINS, N_FINS), order="F")
         self._c = np.zeros(N_FINS)
         self._lower = np.full(N_FINS, -fin_max)
@@ -265,13 +265,10 @@ class FinAllocator:
             # Copied out as floats (result.x is a view the next solve overwrites), scaled and clipped
             # to the box with plain comparisons (NaN passes through to the check below): the box is
             # exact and stuck fins (lower = upper) are exact. Floats: 4 numpy calls cost ~1.5 us here.
-            sc = self._scale
-            vals = []
-            for v, (lo, hi) in zip(s.result.x.tolist(), self._box):
-                if sc != 1.0:
-                    v *= sc
-                v = hi if v > hi else v
-                vals.append(lo if v < lo else v)
+            xs = s.result.x.tolist()
+            if self._scale != 1.0:
+                xs = [v * self._scale for v in xs]
+            vals = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(xs, self._box)]
             if math.isfinite(vals[0] + vals[1] + vals[2] + vals[3]):
                 return np.array(vals), AllocStatus.SOLVED
         self.n_fallbacks += 1
