@@ -248,6 +248,7 @@ class AUVPhysics(dm_mujoco.Physics):
     """dm_control Physics of the AUV whose step() applies eq. (2)'s loads in every physics step."""
 
     _hydro = None
+    _d = None  # MuJoCo's MjData, cached by _configure
 
     def _configure(
         self,
@@ -477,8 +478,9 @@ class AUVPhysics(dm_mujoco.Physics):
         logging.warning(message)
 
     def time(self) -> float:
-        """Simulation time, s (dm_control's, read without its data wrapper)."""
-        return self._d.time
+        """Simulation time, s (dm_control's, read without its data wrapper once configured)."""
+        d = self._d
+        return d.time if d is not None else self.data.time
 
     def velocity_now(self) -> np.ndarray:
         """Generalized velocity v(t) at the current time (a copy of data.qvel, see step())."""
