@@ -159,13 +159,16 @@ class TrackingTask(control.Task):
         obs = collections.OrderedDict()
         obs["time"] = np.array(t)
         obs["position"] = np.array([x, z])
-        obs["pitch"] = np.array(physics.pitch())
+        if self.free:
+            roll, pitch, yaw = physics.attitude()  # once for all three (pitch() would compute it too)
+        else:
+            pitch = physics.pitch()
+        obs["pitch"] = np.array(pitch)
         obs["pitch_rate"] = np.array(physics.pitch_rate())
         # Both plants return a fresh float array here, so no second copy is needed.
         obs["fin_angles"] = np.asarray(physics.fin_angles(), dtype=float)
         obs["reference"] = np.array([x_d, z_d])
         if self.free:
-            roll, _, yaw = physics.attitude()
             obs["lateral"] = np.array(y)
             obs["heading"] = np.array(yaw)
             obs["roll"] = np.array(roll)

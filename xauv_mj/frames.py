@@ -63,8 +63,17 @@ def euler_from_paper_rotation(R_p: np.ndarray) -> tuple[float, float, float]:
 
 
 def attitude_from_xmat(xmat_mj: Sequence[float]) -> tuple[float, float, float]:
-    """Roll, pitch (positive nose-up), yaw (rad) of the hull from its MuJoCo xmat (9 entries)."""
-    return euler_from_paper_rotation(rotation_mj_to_paper(np.asarray(xmat_mj).reshape(3, 3)))
+    """Roll, pitch (positive nose-up), yaw (rad) of the hull from its MuJoCo xmat (9 entries).
+
+    The same as ``euler_from_paper_rotation(rotation_mj_to_paper(xmat))``, with floats: the
+    entries of P R P are p_i p_j R_ij (a per-step read-out of the 6-DOF task).
+    """
+    r00, _, _, r10, _, _, r20, r21, r22 = np.asarray(xmat_mj, dtype=float).reshape(9).tolist()
+    p0, p1, p2 = P_DIAG
+    theta = -math.asin(max(-1.0, min(1.0, p2 * p0 * r20)))
+    phi = math.atan2(p2 * p1 * r21, p2 * p2 * r22)
+    psi = math.atan2(p1 * p0 * r10, p0 * p0 * r00)
+    return phi, theta, psi
 
 
 def quat_from_paper_euler(roll: float, pitch: float, yaw: float) -> np.ndarray:

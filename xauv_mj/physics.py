@@ -292,6 +292,8 @@ class AUVPhysics(dm_mujoco.Physics):
         self._opt = m.opt
         self._qpos_a, self._qvel_a, self._qacc_a = self.data.qpos, self.data.qvel, self.data.qacc
         self._qpos_mv, self._qvel_mv = memoryview(self.data.qpos), memoryview(self.data.qvel)
+        self._R9 = np.zeros(9)  # scratch for _hull_rotation
+        self._quat = self.data.qpos[3:7] if config == "free" else None
         self._fin_qpos = list(self._hydro.fin_qpos)
         a = self._fin_qpos[0]
         # The hinges follow each other in qpos (checked): fin_angles() copies one slice view.
@@ -502,7 +504,7 @@ class AUVPhysics(dm_mujoco.Physics):
         if self.config == "planar":
             qp = self._qpos_mv
             return qp[0], 0.0, qp[1]
-        return tuple(self.position().tolist())
+        return frames.flip(self._qpos_mv[0:3].tolist())
 
     def depth(self) -> float:
         """Depth of the CB, m, positive down."""
@@ -512,9 +514,15 @@ class AUVPhysics(dm_mujoco.Physics):
         """(roll, pitch, yaw), rad; pitch positive nose-up (z-y-x Euler angles in the paper frame)."""
         if self.config == "planar":
             return 0.0, float(self.data.qpos[2]), 0.0
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, self.data.qpos[3:7])
-        return frames.attitude_from_xmat(R)
+        return frames.attitude_from_xmat(self._hull_rotation())
+
+    def _hull_rotation(self) -> np.ndarray:
+        """Hull body-to-world rotation (9 entries, row-major) from the free joint's quaternion.
+
+        Written into one preallocated array: read-outs call this every control step.
+        """
+        mujoco.mju_quat2Mat(self._R9, self._quat)
+        return self._R9
 
     def pitch(self) -> float:
         """Pitch angle theta, rad, positive nose-up."""
@@ -528,13 +536,10 @@ class AUVPhysics(dm_mujoco.Physics):
             qv = self._qvel_mv  # read-only here: no copy needed
             u, w = frames.planar_velocity_to_body(self._qpos_mv[2], qv[0], qv[1])
             return np.array([u, 0.0, w, 0.0, qv[2], 0.0])
-        qv = self.velocity_now()
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, self.data.qpos[3:7])
-        v_b = R.reshape(3, 3).T @ qv[0:3]
-        lin = frames.body_mj_to_paper(v_b)
-        ang = frames.body_mj_to_paper(qv[3:6])
-        return np.concatenate([lin, ang])
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._hull_rotation().tolist()
+        vx, vy, vz, wx, wy, wz = self._qvel_mv[0:6].tolist()
+        v_b = (r00 * vx + r10 * vy + r20 * vz, r01 * vx + r11 * vy + r21 * vz, r02 * vx + r12 * vy + r22 * vz)
+        return np.array(frames.flip(v_b) + frames.flip((wx, wy, wz)))
 
     def pitch_rate(self) -> float:
         """Body pitch rate q, rad/s (paper frame)."""
