@@ -293,7 +293,11 @@ class _TrackingController:
 
     def diagnostics(self) -> dict[str, float]:
         """The last step's internal signals, as floats (keys: :data:`DIAGNOSTIC_KEYS`)."""
-        return dict(zip(DIAGNOSTIC_KEYS, map(float, _diagnostic_values(self.state))))
+        return dict(zip(DIAGNOSTIC_KEYS, self.diagnostic_values()))
+
+    def diagnostic_values(self) -> list[float]:
+        """The values of :meth:`diagnostics` in :data:`DIAGNOSTIC_KEYS` order, without the dict."""
+        return list(map(float, _diagnostic_values(self.state)))
 
     def step(self, measurement: Measurement) -> Command:
         """One control step: the thrust and fin angles for the interval that starts now."""

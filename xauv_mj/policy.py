@@ -190,6 +190,13 @@ class ControllerPolicy:
         a[1:] = cmd.fins
         return a
 
+    def diagnostic_values(self) -> list[float]:
+        """The values of :meth:`diagnostics` in its key order (the runner's per-step log row)."""
+        values = getattr(self.controller, "diagnostic_values", None)
+        if values is None or self.lateral_hold is not None:
+            return list(self.diagnostics().values())
+        return values()
+
     def diagnostics(self) -> dict:
         """The controller's internal signals of the last step (observer estimates, desired values)."""
         d = self.controller.diagnostics()

@@ -208,7 +208,17 @@ class EpisodeRecorder:
                 row.extend(np.ravel(np.asarray(v, dtype=float)).tolist())
         return row
 
-    def record(self, row: Sequence[float], fins: Sequence[float], fins_cmd: Sequence[float], diag: Mapping | None) -> None:
+    @property
+    def takes_diagnostic_values(self) -> bool:
+        """Whether :meth:`record` may be given the diagnostics' values alone, in the order of the first
+        mapping it recorded (all plain floats)."""
+        return self._diag_scalar
+
+    def record(
+        self, row: Sequence[float], fins: Sequence[float], fins_cmd: Sequence[float], diag: Mapping | Sequence | None
+    ) -> None:
+        """Store one row; ``diag`` is a mapping of diagnostics, or their values once
+        :attr:`takes_diagnostic_values` (a list in the first mapping's key order)."""
         if self.n >= self.n_max:
             self._grow()
         k = self.n
@@ -217,7 +227,7 @@ class EpisodeRecorder:
             raise ValueError(f"a log row has {len(values)} values, expected {self._width}: {values!r}")
         self._row_struct.pack_into(self._rows_mv, k * self._row_struct.size, *values)
         if diag:
-            vals = self._diag_row(diag)
+            vals = diag if isinstance(diag, list) and self._diag_scalar else self._diag_row(diag)
             if len(vals) == self._diag.shape[1]:
                 self._diag_struct.pack_into(self._diag_mv, k * self._diag_struct.size, *vals)
         self.n += 1
@@ -264,6 +274,8 @@ def run_episode(
     n_max = int(math.ceil(limit / dt - 1e-6)) + 2
     rec = recorder if recorder is not None else EpisodeRecorder(n_max, free)
     diagnostics = getattr(policy, "diagnostics", None)
+    # The values alone once the recorder has the names (skips building a dict every step).
+    diagnostic_values = getattr(policy, "diagnostic_values", None) if diagnostics is not None else None
     has_disturbance = hasattr(physics, "disturbance_now")
 
     ts = env.reset()
@@ -295,7 +307,13 @@ def run_episode(
             _, y, _ = physics.position()
             roll, _, yaw = physics.attitude()
             row += [float(y), bv[1], bv[3], bv[5], float(roll), float(yaw)]
-        rec.record(row, obs["fin_angles"].tolist(), fins_cmd, diagnostics() if diagnostics is not None else None)
+        if diagnostics is None:
+            diag = None
+        elif diagnostic_values is not None and rec.takes_diagnostic_values:
+            diag = diagnostic_values()
+        else:
+            diag = diagnostics()
+        rec.record(row, obs["fin_angles"].tolist(), fins_cmd, diag)
         if on_step is not None:
             on_step(env, k, row)
         if ts.last():
