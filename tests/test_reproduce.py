@@ -27,7 +27,7 @@ def test_every_figure_and_the_report_exist(quick):
         assert f.exists() and f.stat().st_size > 10_000, f  # a PNG with axes and lines, not an empty canvas
     report = (out / "REPORT.md").read_text()
     for heading in ("## Claims of Section 4", "## Paper model against rigid-body physics", "## The xi trade-off",
-                    "## Errata, measured on the closed loop"):
+                    "## Errata, measured on the closed loop (paper ODE)"):
         assert heading in report
     for f in figures:
         assert f.name in report  # every figure is linked from the report

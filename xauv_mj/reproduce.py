@@ -160,9 +160,10 @@ def claims(results: Mapping[str, Log], scenarios: Mapping[str, Scenario], plant:
     out: list[Claim] = []
 
     worst = max(ss[c]["AVE"] for c in CONTROLLERS)
+    start = float(nominal["proposed"]["error"][0])
     out.append(Claim("4.2", "All three controllers regulate the AUV to the desired trajectory.",
-                     "largest steady-state mean error of the three < 0.10 m",
-                     f"{100 * worst:.2f} cm", worst < 0.10))
+                     "largest steady-state mean error of the three < 10% of the initial offset",
+                     f"{100 * worst:.2f} cm of {100 * start:.0f} cm", worst < 0.1 * start))
     iae = {c: transient_iae(nominal[c]) for c in CONTROLLERS}
     best = min(iae, key=iae.get)
     out.append(Claim("4.2", "The proposed controller shows the best transient performance.",
@@ -180,11 +181,12 @@ def claims(results: Mapping[str, Log], scenarios: Mapping[str, Scenario], plant:
                      f"proposed {tv['proposed']:.4f}, smc {tv['smc']:.4f}", tv["proposed"] < tv["smc"]))
     p = nominal["proposed"]
     thr = float(np.max(np.abs(p["thrust"])))
-    fin = float(np.max(np.abs(p["fins"])))
+    fin = float(np.max(np.abs(p["fins_cmd"])))
+    fin_measured = float(np.max(np.abs(p["fins"])))
     out.append(Claim("4.2", "The control inputs stay within their valid range.",
-                     "max |X_T| <= 6.48 N and max |delta| <= 30 deg",
-                     f"{thr:.3f} N, {math.degrees(fin):.2f} deg",
-                     thr <= 6.48 + 1e-9 and fin <= math.radians(30.0) + 1e-6))
+                     "max |X_T| <= 6.48 N and max |delta command| <= 30 deg",
+                     f"{thr:.3f} N, {math.degrees(fin):.3f} deg (measured fin angle {math.degrees(fin_measured):.3f} deg)",
+                     thr <= 6.48 + 1e-9 and fin <= math.radians(30.0) + 1e-9))
     eu = rms_after(p["u_hat"], p["u"], p["t"])
     ew = rms_after(p["w_hat"], p["w"], p["t"])
     out.append(Claim("4.2", "The ESOs estimate u and w with small errors.",
@@ -501,7 +503,10 @@ def write_report(path: pathlib.Path, results: Mapping[str, Log], scenarios: Mapp
         md.append(_table(("scenario", "AVE (cm)", "max |yaw| (deg)", "max |roll| (deg)", "max |y| (m)"), rows))
 
     if errata_rows:
-        md += ["", "## Errata, measured on the closed loop (nominal scenario, paper ODE)", ""]
+        md += ["", "## Errata, measured on the closed loop (paper ODE)", "",
+               "The degrees rows test a reading of Section 4.4: the paper's case-8 contrast between xi = 0.5 "
+               "and xi = 1 appears when the fin angles enter the cost (39) in degrees, which also spoils "
+               "the nominal run.", ""]
         md.append(_table(("reading", "AVE (cm)", "MAX (cm)", "outcome"), errata_rows))
 
     md += ["", "## Figures", ""]
@@ -519,11 +524,13 @@ def explain_differences(diffs: Sequence[Mapping[str, float | str]], plants: Sequ
     out = []
     nom = by.get("nominal")
     if nom is not None and "mujoco" in plants:
-        out.append(f"- Servo lag and fin inertia: MuJoCo's fins are bodies on position servos; their RMS "
-                   f"lag behind the command is {float(nom['servo lag rms mujoco']):.2e} rad in the nominal run "
-                   f"(the paper ODE applies the command at once). Together with the rigid-body coupling "
-                   f"m z_g u_dot that eq. (2) omits (erratum 9) it moves the planar trajectory by at most "
-                   f"{float(nom['max |pos - paper| mujoco']):.3f} m from the paper ODE's.")
+        out.append(f"- Servo lag and rigid-body coupling: MuJoCo's fins are bodies on position servos; their RMS "
+                   f"lag behind the command is {math.degrees(float(nom['servo lag rms mujoco'])):.2f} deg in the "
+                   f"nominal run (the paper ODE applies the command at once). Together with the rigid-body "
+                   f"coupling m z_g (u_dot, q_dot) that eq. (2) omits (erratum 9) it moves the planar trajectory "
+                   f"by at most {float(nom['max |pos - paper| mujoco']):.3f} m from the paper ODE's during the "
+                   f"saturated start; in steady state the mean errors differ by "
+                   f"{100 * abs(float(nom['AVE mujoco']) - float(nom['AVE paper'])):.3f} cm.")
     if "mujoco-6dof" in plants:
         worst = max(by.values(), key=lambda d: float(d["max |roll| mujoco-6dof"]))
         out.append(f"- 6-DOF coupling: the propeller's roll torque and any stuck or asymmetric fin produce roll "
@@ -539,7 +546,6 @@ def explain_differences(diffs: Sequence[Mapping[str, float | str]], plants: Sequ
                        f"as well as pitch; with the yaw-first priority of the hold, some stuck angles leave too "
                        f"little pitch authority and depth is lost (steady-state mean error on the 6-DOF plant: "
                        f"{listed}), while the paper ODE, which has no yaw or roll to hold, tracks all of them.")
-    return out
     return out
 
 
@@ -578,19 +584,32 @@ def errata_effects(time_limit: float) -> list[tuple[str, str, str, str]]:
     from xauv_mj.errors import DivergenceError
     from xauv_mj.params import VehicleParams
 
+    nominal = scenario("nominal")
+    case8 = scenario("case8")
     variants = [
-        ("default (corrected E1, E2; printed E5)", VehicleParams(), ControlOptions()),
-        ("E1 printed: x_b = -0.611 m", dataclasses.replace(VehicleParams(), x_b=-0.611), ControlOptions()),
-        ("E2 printed: f_q parentheses", dataclasses.replace(VehicleParams(), fq_as_printed=True), ControlOptions()),
-        ("E5 corrected cross-term f", VehicleParams(), ControlOptions(f_los="corrected")),
-        ("E7 no varsigma in the surge law", VehicleParams(), ControlOptions(varsigma_coupling="none")),
-        ("E8 s(0) = 0 instead of z(0)", VehicleParams(), ControlOptions(s0="zero")),
+        ("default (corrected E1, E2; printed E5)", nominal, VehicleParams(), ControlOptions()),
+        ("E1 printed: x_b = -0.611 m", nominal, dataclasses.replace(VehicleParams(), x_b=-0.611), ControlOptions()),
+        ("E2 printed: f_q parentheses", nominal, dataclasses.replace(VehicleParams(), fq_as_printed=True),
+         ControlOptions()),
+        ("E5 corrected cross-term f", nominal, VehicleParams(), ControlOptions(f_los="corrected")),
+        ("E7 no varsigma in the surge law", nominal, VehicleParams(), ControlOptions(varsigma_coupling="none")),
+        ("E8 s(0) = 0 instead of z(0)", nominal, VehicleParams(), ControlOptions(s0="zero")),
+        ("case 8, xi = 0.5, delta in radians in (39) (default)", case8, VehicleParams(), ControlOptions()),
+        ("case 8, xi = 1, delta in radians in (39)", dataclasses.replace(case8, xi=1.0), VehicleParams(),
+         ControlOptions()),
+        ("case 8, xi = 0.5, delta in degrees in (39) (unit slip)", case8, VehicleParams(),
+         ControlOptions(allocation_units="deg")),
+        ("case 8, xi = 1, delta in degrees in (39) (unit slip)", dataclasses.replace(case8, xi=1.0), VehicleParams(),
+         ControlOptions(allocation_units="deg")),
+        ("nominal, delta in degrees in (39) (unit slip)", nominal, VehicleParams(),
+         ControlOptions(allocation_units="deg")),
     ]
     rows = []
-    for label, params, options in variants:
-        ctrl = make_controller("proposed", params=params, options=options)
+    for label, sc, params, options in variants:
+        ctrl = make_controller("proposed", params=params, options=options, xi=sc.xi,
+                               stuck_fins=sc.stuck_fin_map or None)
         try:
-            log = run_paper_closed_loop(ctrl, params=params, t_final=time_limit)
+            log = run_paper_closed_loop(ctrl, params=params, t_final=time_limit, stuck_fins=sc.stuck_fin_map or None)
         except DivergenceError as exc:
             rows.append((label, "-", "-", f"diverged ({exc})"))
             continue
