@@ -21,6 +21,7 @@ are backward difference quotients over h (eq. (15) prints a forward one, which i
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import math
 import operator
@@ -201,7 +202,7 @@ DIAGNOSTIC_KEYS = (
 _diagnostic_values = operator.attrgetter(*DIAGNOSTIC_KEYS)  # state -> tuple, one C call
 
 
-class _TrackingController:
+class _TrackingController(abc.ABC):
     """Shared kinematic loop, observers and allocation; subclasses supply the dynamics laws."""
 
     name = "base"
@@ -414,11 +415,13 @@ class _TrackingController:
         st.I_u += h * st.dI_u
         st.I_q += h * st.dI_q
 
+    @abc.abstractmethod
     def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
-        raise NotImplementedError
+        """The thrust command X_T (N) of the surge law."""
 
+    @abc.abstractmethod
     def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h):
-        raise NotImplementedError
+        """The desired pitch moment tau_qd (N m) of the pitch law."""
 
 
 def _check(m: Measurement) -> Measurement:

@@ -15,6 +15,7 @@ returns only (x_d, z_d) for observations.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import math
 from typing import Callable, NamedTuple
@@ -45,11 +46,12 @@ def path_point(x: float, z: float, xd: float, zd: float, xdd: float, zdd: float)
     return PathPoint(x, z, xd, zd, xdd, zdd, U, math.atan2(-zd, xd), vdd, vdd / U)
 
 
-class Trajectory:
+class Trajectory(abc.ABC):
     """Base class: subclasses implement ``derivatives(t)`` -> (x, z, x', z', x'', z'')."""
 
+    @abc.abstractmethod
     def derivatives(self, t: float) -> tuple[float, float, float, float, float, float]:
-        raise NotImplementedError
+        """Desired position (m), velocity (m/s) and acceleration (m/s^2) at time t."""
 
     def evaluate(self, t: float) -> PathPoint:
         """Point, derivatives, U_d, v_d, v_d_dot and kappa at time t, eqs. (5)-(9)."""
