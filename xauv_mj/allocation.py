@@ -134,7 +134,73 @@ def exact_allocation(
     return np.clip(kappa * b, lo, hi)
 
 
-class FinAllocator:
+class _BoxAllocator:
+    """What both fin allocators share: the fin box, stuck fins as equal bounds, the effort floor and
+    one PIQP DenseSolver set up once."""
+
+    def _init_box(self, fin_max: float, reg: float) -> None:
+        if not (math.isfinite(fin_max) and fin_max > 0.0):
+            raise ValueError(f"fin_max must be positive and finite (rad), got {fin_max!r}")
+        if not (math.isfinite(reg) and reg > 0.0):
+            raise ValueError(f"reg must be positive, got {reg!r}")
+        self.fin_max = fin_max
+        self.reg = float(reg)
+        self._P = np.zeros((N_FINS, N_FINS), order="F")
+        self._c = np.zeros(N_FINS)
+        self._lower = np.full(N_FINS, -fin_max)
+        self._upper = np.full(N_FINS, fin_max)
+        self._stuck: dict[int, float] = {}
+        self.last_piqp_status = None
+        self.n_fallbacks = 0
+
+    def _setup_solver(self) -> None:
+        self._solver = piqp.DenseSolver()
+        self._solver.settings.verbose = False
+        # Shapes are validated before setup: a solve after a failed setup segfaults (allocation.md).
+        if not (self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)):
+            raise RuntimeError("allocation QP matrices have the wrong shape or layout")
+        lo, hi = self._solver_bounds()
+        self._solver.setup(P=self._P, c=self._c, x_l=lo, x_u=hi)
+
+    def _solver_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box in the solver's units."""
+        return self._lower, self._upper
+
+    def _set_bounds(self, stuck: dict[int, float]) -> None:
+        self._lower[:] = -self.fin_max
+        self._upper[:] = self.fin_max
+        for k, a in stuck.items():
+            self._lower[k - 1] = a
+            self._upper[k - 1] = a
+        self._stuck = dict(stuck)
+
+    # configuration -------------------------------------------------------------------------
+    @property
+    def weight_effort(self) -> float:
+        """Effective effort weight w = max(1 - xi, reg)."""
+        return max(1.0 - self.xi, self.reg)
+
+    @property
+    def stuck_fins(self) -> dict[int, float]:
+        """Stuck fins {fin number 1..4: angle rad} (a copy)."""
+        return dict(self._stuck)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._lower.copy()
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._upper.copy()
+
+    def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
+        """Replace the set of stuck fins (None or {} frees them all)."""
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
+        lo, hi = self._solver_bounds()
+        self._solver.update(x_l=lo, x_u=hi)
+
+
+class FinAllocator(_BoxAllocator):
     """Eq. (39) solved by a PIQP DenseSolver that is set up once and updated every step.
 
     Parameters
@@ -169,76 +235,32 @@ class FinAllocator:
         self.units = units
         self._scale = 1.0 if units == "rad" else math.pi / 180.0  # rad per solver unit
         self.params = params
-        fin_max = params.fin_max if fin_max is None else float(fin_max)
-        if not (math.isfinite(fin_max) and fin_max > 0.0):
-            raise ValueError(f"fin_max must be positive and finite (rad), got {fin_max!r}")
-        if not (math.isfinite(reg) and reg > 0.0):
-            raise ValueError(f"reg must be positive, got {reg!r}")
-        self.fin_max = fin_max
-        self.reg = float(reg)
+        self._init_box(params.fin_max if fin_max is None else float(fin_max), reg)
         self._M = np.array(params.M_uud, dtype=float)
         if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
             raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
         self._Ms = self._M * self._scale  # torque row per solver unit
         self._MMt = np.asfortranarray(np.outer(self._Ms, self._Ms))  # P's layout: a contiguous ufunc loop
-        self._P = np.zeros((N_FINS, N_FINS), order="F")
-        self._c = np.zeros(N_FINS)
-        self._lower = np.full(N_FINS, -fin_max)
-        self._upper = np.full(N_FINS, fin_max)
         self._ylo = self._lower / self._scale  # bounds in solver units
         self._yhi = self._upper / self._scale
         self.set_xi(xi)
-        self._stuck: dict[int, float] = {}
-        self._set_bounds(check_stuck_fins(stuck_fins, fin_max))
-        self.last_piqp_status = None
-        self.n_fallbacks = 0
-        self._solver = piqp.DenseSolver()
-        self._solver.settings.verbose = False
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
         self._fill(1.0, 0.0)
-        # Shapes are validated before setup: a solve after a failed setup segfaults (allocation.md).
-        if not (self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)):
-            raise RuntimeError("allocation QP matrices have the wrong shape or layout")
-        self._solver.setup(P=self._P, c=self._c, x_l=self._ylo, x_u=self._yhi)
-
-    # configuration -------------------------------------------------------------------------
-    @property
-    def weight_effort(self) -> float:
-        """Effective effort weight w = max(1 - xi, reg)."""
-        return max(1.0 - self.xi, self.reg)
-
-    @property
-    def stuck_fins(self) -> dict[int, float]:
-        """Stuck fins {fin number 1..4: angle rad} (a copy)."""
-        return dict(self._stuck)
-
-    @property
-    def lower(self) -> np.ndarray:
-        return self._lower.copy()
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self._upper.copy()
+        self._setup_solver()
 
     def set_xi(self, xi: float) -> None:
         """Change the weight xi of eq. (39); ValueError if outside [0, 1]."""
         self.xi = check_xi(xi)
         self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
 
+    def _solver_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._ylo, self._yhi
+
     def _set_bounds(self, stuck: dict[int, float]) -> None:
-        self._lower[:] = -self.fin_max
-        self._upper[:] = self.fin_max
-        for k, a in stuck.items():
-            self._lower[k - 1] = a
-            self._upper[k - 1] = a
+        super()._set_bounds(stuck)
         np.divide(self._lower, self._scale, out=self._ylo)
         np.divide(self._upper, self._scale, out=self._yhi)
         self._box = tuple(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin, floats
-        self._stuck = dict(stuck)
-
-    def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
-        """Replace the set of stuck fins (None or {} frees them all)."""
-        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._solver.update(x_l=self._ylo, x_u=self._yhi)
 
     # solving -------------------------------------------------------------------------------
     def _fill(self, tau_qd: float, u: float) -> None:
@@ -375,7 +397,7 @@ def check_axis_weights(weights) -> tuple[float, float, float]:
 DEFAULT_AXIS_WEIGHTS = (2.0, 1.0, 2.0)
 
 
-class ThreeAxisFinAllocator:
+class ThreeAxisFinAllocator(_BoxAllocator):
     """Weighted roll-pitch-yaw fin allocation, a 6-DOF extension of eq. (39) (not in the paper).
 
     Solves  min_delta  xi |W (u^2 B delta - tau_d)|^2 + w |delta|^2,  |delta_i| <= fin_max,
@@ -424,59 +446,24 @@ class ThreeAxisFinAllocator:
         if demand_limit is not None and not (math.isfinite(demand_limit) and demand_limit > 0.0):
             raise ValueError(f"demand_limit must be None or positive and finite, got {demand_limit!r}")
         self.demand_limit = None if demand_limit is None else float(demand_limit)
-        fin_max = VehicleParams().fin_max if fin_max is None else float(fin_max)
-        if not (math.isfinite(fin_max) and fin_max > 0.0):
-            raise ValueError(f"fin_max must be positive and finite (rad), got {fin_max!r}")
-        if not (math.isfinite(reg) and reg > 0.0):
-            raise ValueError(f"reg must be positive, got {reg!r}")
+        self._init_box(VehicleParams().fin_max if fin_max is None else float(fin_max), reg)
         Bm = fin_moment_matrix(geometry) if B is None else np.array(B, dtype=float)
         if Bm.shape != (3, N_FINS) or not np.all(np.isfinite(Bm)):
             raise ValueError(f"B must be a finite (3, 4) matrix, got shape {Bm.shape}: {B!r}")
         self.geometry = geometry
-        self.fin_max = fin_max
-        self.reg = float(reg)
         self.B = Bm
         self.B.flags.writeable = False
-        self._P = np.zeros((N_FINS, N_FINS), order="F")
-        self._c = np.zeros(N_FINS)
         self._tau = np.zeros(3)
-        self._lower = np.full(N_FINS, -fin_max)
-        self._upper = np.full(N_FINS, fin_max)
         self.xi = check_xi(xi)
         self._set_weights(check_axis_weights(weights))
-        self._stuck: dict[int, float] = {}
-        self._set_bounds(check_stuck_fins(stuck_fins, fin_max))
-        self.last_piqp_status = None
-        self.n_fallbacks = 0
-        self._solver = piqp.DenseSolver()
-        self._solver.settings.verbose = False
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
         self._fill((0.0, 1.0, 0.0), 1.0)
-        # Validate shapes before setup: a solve after a failed setup segfaults (allocation.md).
-        if not (self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)):
-            raise RuntimeError("allocation QP matrices have the wrong shape or layout")
-        self._solver.setup(P=self._P, c=self._c, x_l=self._lower, x_u=self._upper)
+        self._setup_solver()
 
     # configuration -------------------------------------------------------------------------
     @property
     def weights(self) -> tuple[float, float, float]:
         return self._weights
-
-    @property
-    def weight_effort(self) -> float:
-        """Effective effort weight w = max(1 - xi, reg)."""
-        return max(1.0 - self.xi, self.reg)
-
-    @property
-    def stuck_fins(self) -> dict[int, float]:
-        return dict(self._stuck)
-
-    @property
-    def lower(self) -> np.ndarray:
-        return self._lower.copy()
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self._upper.copy()
 
     def _set_weights(self, w: tuple[float, float, float]) -> None:
         self._weights = w
@@ -495,22 +482,12 @@ class ThreeAxisFinAllocator:
         self._set_weights(check_axis_weights(weights))
 
     def _set_bounds(self, stuck: dict[int, float]) -> None:
-        self._lower[:] = -self.fin_max
-        self._upper[:] = self.fin_max
-        for k, a in stuck.items():
-            self._lower[k - 1] = a
-            self._upper[k - 1] = a
-        self._stuck = dict(stuck)
+        super()._set_bounds(stuck)
         # attainable moments per unit u^2: centre (stuck fins) and half-width (free fins), plain floats
         free = self._upper > self._lower
         centre = self.B[:, ~free] @ self._lower[~free]
         half = np.abs(self.B[:, free]).sum(axis=1) * self.fin_max
         self._reach = tuple((float(c), float(h)) for c, h in zip(centre, half))
-
-    def set_stuck_fins(self, stuck_fins: Optional[Mapping[int, float]]) -> None:
-        """Replace the set of stuck fins (None or {} frees them all)."""
-        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._solver.update(x_l=self._lower, x_u=self._upper)
 
     def limit_demand(self, tau_d, u: float) -> tuple[float, float, float]:
         """tau_d clipped per axis to ``demand_limit`` times the attainable range at u (unchanged if None)."""
