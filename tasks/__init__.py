@@ -17,14 +17,10 @@ Section 4.3), ``case4``-``case8`` and ``case8_xi1`` (stuck fins, Table 2), ``stu
 
 from __future__ import annotations
 
-import os
 
-# Offscreen rendering defaults to EGL; the backend is fixed when mujoco is first imported.
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import inspect  # noqa: E402
-from xauv_mj.tasks import free, paper, planar  # noqa: E402
-from xauv_mj.tasks.scenarios import SCENARIOS, SWEEP_ANGLES_DEG, Scenario  # noqa: E402
+import inspect
+from xauv_mj.tasks import free, paper, planar
+from xauv_mj.tasks.scenarios import SCENARIOS, SWEEP_ANGLES_DEG, Scenario
 
 _DOMAINS = {"planar": planar, "free": free, "paper": paper}
 

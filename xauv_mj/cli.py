@@ -10,18 +10,15 @@ from __future__ import annotations
 
 import os
 
-# Rendering needs the GL backend chosen before mujoco or dm_control is first imported.
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import argparse  # noqa: E402
-import importlib  # noqa: E402
-import io  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Sequence  # noqa: E402
+import argparse
+import importlib
+import io
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 _PLUGIN_MODULES = ("xauv_mj.reproduce",)

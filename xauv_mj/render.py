@@ -1,8 +1,7 @@
 """Offscreen rendering on the CPU: frames with the desired path, the vehicle's trail and a text overlay, and MP4s.
 
-``MUJOCO_GL`` defaults to ``egl`` (Mesa's software renderer when there is no GPU); it must be set
-before mujoco is first imported, so importing this module first (the ``xauv`` command does) is
-enough. If the chosen backend cannot make a context, the others (egl, osmesa, glfw) are tried in
+``MUJOCO_GL`` defaults to ``egl`` (Mesa's software renderer when there is no GPU), set by the
+package's ``__init__`` before mujoco is first imported. If the chosen backend cannot make a context, the others (egl, osmesa, glfw) are tried in
 turn. Videos go through mediapy with the ffmpeg binary of the imageio-ffmpeg wheel, are streamed
 to a temp file beside the target and renamed when complete.
 """
@@ -11,19 +10,17 @@ from __future__ import annotations
 
 import os
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import dataclasses
+import math
+import tempfile
+from pathlib import Path
+from typing import Sequence
 
-import dataclasses  # noqa: E402
-import math  # noqa: E402
-import tempfile  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Sequence  # noqa: E402
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from xauv_mj.params import FinGeometry  # noqa: E402
-from xauv_mj.runner import BASE_COLUMNS  # noqa: E402
+from xauv_mj.params import FinGeometry
+from xauv_mj.runner import BASE_COLUMNS
 
 _ROW_T, _ROW_ERROR = BASE_COLUMNS.index("t"), BASE_COLUMNS.index("error")  # runner rows passed to on_step
 

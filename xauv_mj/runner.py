@@ -13,24 +13,21 @@ from __future__ import annotations
 
 import os
 
-# Offscreen rendering defaults to EGL; the backend is fixed when mujoco is first imported.
-os.environ.setdefault("MUJOCO_GL", "egl")
+import contextlib
+import csv
+import dataclasses
+import io
+import json
+import math
+import struct
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
-import contextlib  # noqa: E402
-import csv  # noqa: E402
-import dataclasses  # noqa: E402
-import io  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-import struct  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Any, Callable, Iterable, Mapping, Sequence  # noqa: E402
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from xauv_mj.errors import DivergenceError  # noqa: E402
+from xauv_mj.errors import DivergenceError
 
 CONTROLLERS = ("proposed", "pid", "smc")
 PLANTS = ("mujoco", "mujoco-6dof", "paper")
