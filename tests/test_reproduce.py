@@ -72,8 +72,9 @@ def test_second_run_uses_the_cache(quick):
     out, first = quick
     again = reproduce.reproduce(out, jobs=1, quick=True, progress=False)
     assert first["ran"] == first["episodes"] > 0
-    # Every episode comes from the cache: only rendering and the errata runs remain.
+    # Every episode and the errata runs come from the cache: only rendering remains.
     assert again["episodes"] == first["episodes"] and again["ran"] == 0
+    assert again["text"].split("## Errata")[1] == first["text"].split("## Errata")[1]
 
 
 def test_cli_rejects_bad_input_with_a_named_value(tmp_path, capsys):

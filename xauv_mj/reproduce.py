@@ -641,7 +641,14 @@ def reproduce(out_dir: str | os.PathLike = "renders/reproduction", jobs: int = 1
     results = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
     t_runs = time.perf_counter() - t0
     figures = make_figures(results, scenarios, out / "figures", plants)
-    rows = errata_effects(scenarios["nominal"].time_limit)
+    errata_cache = out / "cache" / f"errata_T{scenarios['nominal'].time_limit:.0f}_{version}.json"
+    if errata_cache.exists():
+        rows = [tuple(r) for r in json.loads(errata_cache.read_text())]
+    else:
+        rows = errata_effects(scenarios["nominal"].time_limit)
+        tmp = errata_cache.with_suffix(".tmp")
+        tmp.write_text(json.dumps(rows))
+        os.replace(tmp, errata_cache)
     wall = time.perf_counter() - t0
     meta = {
         "command": f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else ""),
