@@ -61,7 +61,7 @@ def make_environment(
 def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, *, free: bool) -> None:
     """Add the paper scenarios, the stuck-angle sweep and the random-start task to ``suite``."""
 
-    def named(sc: Scenario, tags: tuple[str, ...]):
+    def factory_for(sc: Scenario):
         def factory(time_limit=None, random=None, observe_velocities=False, trajectory=None, environment_kwargs=None):
             return make_environment(
                 sc,
@@ -76,24 +76,17 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
 
         factory.__name__ = factory.__qualname__ = sc.name
         factory.__doc__ = sc.description
-        suite.add(*tags)(factory)
+        return factory
 
     for name, sc in scenarios.SCENARIOS.items():
-        named(sc, _TAGS[name])
+        suite.add(*_TAGS[name])(factory_for(sc))
 
     def stuck_sweep(
         angle_deg=0.0, fin=1, time_limit=None, random=None, observe_velocities=False, trajectory=None,
         environment_kwargs=None,
     ):
-        return make_environment(
-            scenarios.stuck_sweep(angle_deg, fin),
-            make_physics,
-            free=free,
-            time_limit=time_limit,
-            random=random,
-            observe_velocities=observe_velocities,
-            trajectory=trajectory,
-            environment_kwargs=environment_kwargs,
+        return factory_for(scenarios.stuck_sweep(angle_deg, fin))(
+            time_limit, random, observe_velocities, trajectory, environment_kwargs
         )
 
     stuck_sweep.__doc__ = (
@@ -103,5 +96,4 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
     )
     suite.add("paper", "stuck", "sweep")(stuck_sweep)
 
-    sc_random = scenarios.random_start()
-    named(sc_random, ("random",))
+    suite.add("random")(factory_for(scenarios.random_start()))

@@ -3,7 +3,6 @@ loop poles, policy wiring, and closed-loop runs on the 6-DOF MuJoCo plant with a
 
 import dataclasses
 import math
-from collections.abc import Mapping
 
 import numpy as np
 import pytest
@@ -11,6 +10,7 @@ import pytest
 from xauv_mj import runner, tasks
 from xauv_mj.lateral_control import ROLL_INERTIA, ROLL_STIFFNESS, YAW_INERTIA, LateralGains, LateralHold
 from xauv_mj.policy import ControllerPolicy
+from observation_spy import Recording, Step
 
 _DEG = math.pi / 180.0
 # what the hold may read: the paper's measurements plus y, heading, roll and the gyro rates p, r
@@ -84,37 +84,14 @@ def test_yaw_loop_follows_the_design_model():
     assert psi == pytest.approx(psi0 * math.exp(-12.0) * (1.0 + 12.0 - 144.0), abs=1e-5)
 
 
-class _Recording(Mapping):
-    def __init__(self, obs):
-        self._obs, self.read = obs, set()
-
-    def __getitem__(self, key):
-        self.read.add(key)
-        return self._obs[key]
-
-    def __iter__(self):
-        return iter(self._obs)
-
-    def __len__(self):
-        return len(self._obs)
-
-
-class _Step:
-    def __init__(self, ts, obs):
-        self._ts, self.observation = ts, obs
-
-    def first(self):
-        return self._ts.first()
-
-
 def test_policy_modes_and_what_the_hold_reads():
     env = tasks.load("free", "nominal", task_kwargs=dict(time_limit=1.0, observe_velocities=True))
     policy = ControllerPolicy.for_environment(env)
     assert policy.lateral == "hold" and policy.allocator3 is not None
     ts = env.reset()
     for _ in range(5):
-        rec = _Recording(ts.observation)
-        action = policy(_Step(ts, rec))
+        rec = Recording(ts.observation)
+        action = policy(Step(ts, rec))
         assert rec.read <= _ALLOWED, rec.read - _ALLOWED  # never the linear velocities
         assert np.all(np.isfinite(action))
         ts = env.step(action)

@@ -1,7 +1,6 @@
 """The controller policy: reads only the observation, learns faults from the scenario, matches the closed loop."""
 
 import math
-from collections.abc import Mapping
 
 import numpy as np
 import pytest
@@ -12,34 +11,10 @@ from xauv_mj.controllers import make_controller
 from xauv_mj.disturbances import disturbance_case
 from xauv_mj.policy import ControllerPolicy
 from xauv_mj.runner import run_episode
+from observation_spy import Recording, Step
 
 _DEG = math.pi / 180.0
 _ALLOWED = {"time", "position", "pitch", "pitch_rate", "fin_angles"}
-
-
-class _Recording(Mapping):
-    """An observation that remembers which entries were read."""
-
-    def __init__(self, obs):
-        self._obs, self.read = obs, set()
-
-    def __getitem__(self, key):
-        self.read.add(key)
-        return self._obs[key]
-
-    def __iter__(self):
-        return iter(self._obs)
-
-    def __len__(self):
-        return len(self._obs)
-
-
-class _Step:
-    def __init__(self, ts, obs):
-        self._ts, self.observation = ts, obs
-
-    def first(self):
-        return self._ts.first()
 
 
 def _env(task="nominal", domain="paper", **kw):
@@ -54,8 +29,8 @@ def test_policy_reads_only_the_measurable_entries(controller):
     policy = ControllerPolicy.for_environment(env, controller)
     ts = env.reset()
     for _ in range(5):
-        rec = _Recording(ts.observation)
-        action = policy(_Step(ts, rec))
+        rec = Recording(ts.observation)
+        action = policy(Step(ts, rec))
         assert rec.read <= _ALLOWED, rec.read - _ALLOWED
         assert action.shape == (5,) and np.all(np.isfinite(action))
         ts = env.step(action)
