@@ -16,12 +16,12 @@ import time
 
 import numpy as np
 
-from xauv_mj.allocation import FinAllocator
-from xauv_mj.closed_loop import run_paper_closed_loop, steady_state_stats
-from xauv_mj.controllers import ControlOptions, Measurement, make_controller
-from xauv_mj.disturbances import disturbance_case
+from xauv_mj.control.allocation import FinAllocator
+from xauv_mj.control.controllers import ControlOptions, Measurement, make_controller
 from xauv_mj.errors import DivergenceError
-from xauv_mj.params import VehicleParams
+from xauv_mj.experiments.closed_loop import run_paper_closed_loop, steady_state_stats
+from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.vehicle.params import VehicleParams
 
 _DEG = np.pi / 180.0
 
@@ -71,7 +71,9 @@ def errata_table() -> None:
     p = VehicleParams.as_printed()
     c = make_controller("proposed", params=p)
     try:
-        print(f"{'proposed, E1+E2 as printed (plant + model)':46s} {_row(c, run_paper_closed_loop(c, params=p))}")
+        print(
+            f"{'proposed, E1+E2 as printed (plant + model)':46s} {_row(c, run_paper_closed_loop(c, params=p))}"
+        )
     except DivergenceError as exc:
         print(f"{'proposed, E1+E2 as printed (plant + model)':46s} diverged: {exc}")
     for name in ("proposed", "pid", "smc"):
@@ -83,12 +85,14 @@ def errata_table() -> None:
     print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
     for label in ("nominal", "case 4", "case 8, xi 0.5", "case 8, xi 1"):
         dist, stuck, xi = TABLE2[label]
-        c = make_controller("proposed", xi=xi, stuck_fins=stuck, options=ControlOptions(allocation_units="deg"))
+        c = make_controller(
+            "proposed", xi=xi, stuck_fins=stuck, options=ControlOptions(allocation_units="deg")
+        )
         print(f"{label:46s} {_row(c, run_paper_closed_loop(c, stuck_fins=stuck))}")
     print()
     for dt in (0.01, 0.05):
         c = make_controller("proposed", dt=dt)
-        print(f"{'E11 proposed, dt = %g s' % dt:46s} {_row(c, run_paper_closed_loop(c, dt=dt))}")
+        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(c, run_paper_closed_loop(c, dt=dt))}")
 
 
 def _best_of(fn, repeats: int) -> float:
@@ -111,7 +115,8 @@ def main(argv=None) -> dict:
     log = run_paper_closed_loop(ctrl, t_final=0.02 * (args.steps - 1))
     n = len(log.t)
     meas = [
-        Measurement(float(log.t[k]), *log.states[k, :3], log.states[k, 5], log.applied_fins[k]) for k in range(n)
+        Measurement(float(log.t[k]), *log.states[k, :3], log.states[k, 5], log.applied_fins[k])
+        for k in range(n)
     ]
     taus = log.diagnostics["tau_qd"]
     us = log.diagnostics["u_hat"]
@@ -178,20 +183,27 @@ def main(argv=None) -> dict:
     out["slsqp_us"] = 1e6 * _best_of(slsqp_run, 3)
     out["slsqp_over_piqp"] = out["slsqp_us"] / out["piqp_us"]
     # agreement on the sampled requests: objective difference
-    dJ = max(abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u)) for t, u in sub)
+    dJ = max(
+        abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u))
+        for t, u in sub
+    )
     out["max_objective_diff"] = dJ
 
     print(f"control steps replayed: {n} (a {log.t[-1]:.0f} s nominal run), median of {args.repeats}")
     for name in ("proposed", "pid", "smc"):
-        print(f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us")
+        print(
+            f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us"
+        )
     print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
     print(f"allocation of eq. (39), xi = 0.5, {len(pairs)} requests from the run:")
     print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
     print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
     print(f"  scipy SLSQP ({len(sub)} requests):         {out['slsqp_us']:7.1f} us")
     print(f"  scipy SLSQP, default ftol 1e-6:        {out['slsqp_default_ftol_us']:7.1f} us")
-    print(f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
-          f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x")
+    print(
+        f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
+        f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x"
+    )
     print(f"  max |J_piqp - J_slsqp(ftol 1e-14)| = {dJ:.2e}")
     return out
 

@@ -15,8 +15,8 @@ import time
 
 import mujoco
 
-from xauv_mj.disturbances import case2
-from xauv_mj.physics import CONFIGS, load_physics
+from xauv_mj.vehicle.disturbances import case2
+from xauv_mj.vehicle.physics import CONFIGS, load_physics
 
 _START = [0.0, 10.0, 0.05, 1.5, 0.05, 0.01]  # [x, z, theta, u, w, q], paper frame
 _CONTROL = (3.0, [-0.1, 0.1, -0.1, 0.1])  # thrust N, fins rad
@@ -67,7 +67,9 @@ def main() -> None:
     ap.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=CONFIGS)
     args = ap.parse_args()
     print(f"mujoco {mujoco.__version__}; {args.n} steps, best of {args.repeats}")
-    print(f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}")
+    print(
+        f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}"
+    )
     for config in args.configs:
         for label, kw in (("", {}), (" + case-2 disturbance", {"disturbance": case2})):
             b, f, c = bench(config, args.n, args.repeats, **kw)

@@ -14,14 +14,14 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import argparse  # noqa: E402
-import math  # noqa: E402
-import time  # noqa: E402
+import argparse
+import math
+import time
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from xauv_mj import runner  # noqa: E402
-from xauv_mj.policy import ControllerPolicy  # noqa: E402
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.experiments import runner
 
 
 class _Zero:
@@ -59,9 +59,15 @@ def closed_loop(plant: str, seconds: float, controller: str = "proposed", repeat
     steps = log.n_steps - 1
     us = {k: 1e6 * v / steps for k, v in best.items()}
     return {
-        "plant": plant, "sim_s": seconds, "wall_s": best["full"], "rtf": seconds / best["full"],
-        "us_per_step": us["full"], "physics_us": us["physics"], "task_us": us["env"] - us["physics"],
-        "log_us": us["zero"] - us["env"], "controller_us": us["full"] - us["zero"],
+        "plant": plant,
+        "sim_s": seconds,
+        "wall_s": best["full"],
+        "rtf": seconds / best["full"],
+        "us_per_step": us["full"],
+        "physics_us": us["physics"],
+        "task_us": us["env"] - us["physics"],
+        "log_us": us["zero"] - us["env"],
+        "controller_us": us["full"] - us["zero"],
         "AVE_cm": 100 * log.statistics()["AVE"],
     }
 
@@ -77,12 +83,17 @@ def _fps(fn, n: int) -> tuple[float, float]:
 
 def rendering(width: int = 640, height: int = 480, frames: int = 40) -> dict:
     """Frames per second of the episode video's frames (scene, desired path, trail, fin close-up, overlay)."""
-    from xauv_mj import render
+    from xauv_mj.experiments import render
 
     env = runner.make_environment("nominal", "mujoco", time_limit=10.0)
     env.reset()
-    video = render.EpisodeVideo(env, render.VideoOptions(width=width, height=height), controller="proposed",
-                                scenario="nominal", plant="mujoco")
+    video = render.EpisodeVideo(
+        env,
+        render.VideoOptions(width=width, height=height),
+        controller="proposed",
+        scenario="nominal",
+        plant="mujoco",
+    )
     action = np.array([3.0, 0.1, -0.1, 0.1, -0.1])
     try:
         for _ in range(5):  # warm-up (first upload of meshes and textures)
@@ -96,8 +107,14 @@ def rendering(width: int = 640, height: int = 480, frames: int = 40) -> dict:
         bare, bare_best = _fps(video.renderer.render, frames)
     finally:
         video.close()
-    return {"size": f"{width}x{height}", "fps": fps, "best": best, "bare_fps": bare, "bare_best": bare_best,
-            "backend": video.renderer.backend}
+    return {
+        "size": f"{width}x{height}",
+        "fps": fps,
+        "best": best,
+        "bare_fps": bare,
+        "bare_best": bare_best,
+        "backend": video.renderer.backend,
+    }
 
 
 def main() -> None:
@@ -106,18 +123,24 @@ def main() -> None:
     args = ap.parse_args()
     seconds = 30.0 if args.quick else 150.0
     print(f"closed loop, nominal scenario, proposed controller + PIQP, {seconds:g} s episodes (best of 2)")
-    print(f"{'plant':<12} {'wall s':>7} {'x real time':>11} {'us/step':>8} {'physics':>8} {'task+env':>8}"
-          f" {'log':>5} {'controller':>10} {'AVE cm':>7}")
+    print(
+        f"{'plant':<12} {'wall s':>7} {'x real time':>11} {'us/step':>8} {'physics':>8} {'task+env':>8}"
+        f" {'log':>5} {'controller':>10} {'AVE cm':>7}"
+    )
     for plant in ("mujoco", "mujoco-6dof", "paper"):
         r = closed_loop(plant, seconds)
-        print(f"{r['plant']:<12} {r['wall_s']:7.3f} {r['rtf']:11.0f} {r['us_per_step']:8.0f} {r['physics_us']:8.0f} "
-              f"{r['task_us']:8.0f} {r['log_us']:5.0f} {r['controller_us']:10.0f} {r['AVE_cm']:7.2f}")
+        print(
+            f"{r['plant']:<12} {r['wall_s']:7.3f} {r['rtf']:11.0f} {r['us_per_step']:8.0f} {r['physics_us']:8.0f} "
+            f"{r['task_us']:8.0f} {r['log_us']:5.0f} {r['controller_us']:10.0f} {r['AVE_cm']:7.2f}"
+        )
     print("(us per 0.02 s control step; target: mujoco >= 200x real time)")
     print()
     for w, h in ((640, 480), (1280, 720)):
         r = rendering(w, h)
-        print(f"rendering {r['size']} ({r['backend']}): {r['fps']:.1f} frames/s median ({r['best']:.1f} best) with "
-              f"path, trail, fin close-up and overlay; bare scene {r['bare_fps']:.1f} ({r['bare_best']:.1f} best)")
+        print(
+            f"rendering {r['size']} ({r['backend']}): {r['fps']:.1f} frames/s median ({r['best']:.1f} best) with "
+            f"path, trail, fin close-up and overlay; bare scene {r['bare_fps']:.1f} ({r['bare_best']:.1f} best)"
+        )
     print("target: >= 15 frames/s at 640x480")
 
 

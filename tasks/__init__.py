@@ -17,8 +17,8 @@ Section 4.3), ``case4``-``case8`` and ``case8_xi1`` (stuck fins, Table 2), ``stu
 
 from __future__ import annotations
 
-
 import inspect
+
 from xauv_mj.tasks import free, paper, planar
 from xauv_mj.tasks.scenarios import SCENARIOS, SWEEP_ANGLES_DEG, Scenario
 
@@ -58,7 +58,9 @@ def describe(task_name: str) -> str:
     return (planar.SUITE[task_name].__doc__ or "").strip().splitlines()[0]
 
 
-def load(domain_name: str, task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None):
+def load(
+    domain_name: str, task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None
+):
     """The environment of ``task_name`` in ``domain_name``.
 
     Parameters
@@ -78,7 +80,9 @@ def load(domain_name: str, task_name: str, task_kwargs: dict | None = None, envi
         raise ValueError(f"Domain {domain_name!r} does not exist; expected one of {sorted(_DOMAINS)}.")
     suite = _DOMAINS[domain_name].SUITE
     if task_name not in suite:
-        raise ValueError(f"Level {task_name!r} does not exist in domain {domain_name!r}; expected one of {list(suite)}.")
+        raise ValueError(
+            f"Level {task_name!r} does not exist in domain {domain_name!r}; expected one of {list(suite)}."
+        )
     factory = suite[task_name]
     task_kwargs = dict(task_kwargs or {})
     accepted = inspect.signature(factory).parameters

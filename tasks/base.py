@@ -37,9 +37,9 @@ from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_env import specs
 
-from xauv_mj.disturbances import disturbance_case
-from xauv_mj.params import HullGeometry, VehicleParams
 from xauv_mj.tasks.scenarios import Scenario
+from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.vehicle.params import HullGeometry, VehicleParams
 
 _CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
 _REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
@@ -54,7 +54,7 @@ ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
 def default_trajectory():
     """The paper's sinusoid x_d = t, z_d = 10 + sin(0.1 t) (Section 4.2)."""
-    from xauv_mj.trajectory import Sinusoid
+    from xauv_mj.control.trajectory import Sinusoid
 
     return Sinusoid()
 
@@ -125,7 +125,9 @@ class TrackingTask(control.Task):
             except (TypeError, ValueError):
                 raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
         if a.shape != (5,):
-            raise ValueError(f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
+            raise ValueError(
+                f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}"
+            )
         vals = a.tolist()
         lo, hi = self._lo, self._hi
         for i in range(5):

@@ -6,7 +6,8 @@ fills its ``SUITE`` with the same task names on every plant, so any scenario run
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from dm_control.rl import control
 from dm_control.utils import containers
@@ -62,7 +63,9 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
     """Add the paper scenarios, the stuck-angle sweep and the random-start task to ``suite``."""
 
     def factory_for(sc: Scenario):
-        def factory(time_limit=None, random=None, observe_velocities=False, trajectory=None, environment_kwargs=None):
+        def factory(
+            time_limit=None, random=None, observe_velocities=False, trajectory=None, environment_kwargs=None
+        ):
             return make_environment(
                 sc,
                 make_physics,
@@ -82,7 +85,12 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
         suite.add(*_TAGS[name])(factory_for(sc))
 
     def stuck_sweep(
-        angle_deg=0.0, fin=1, time_limit=None, random=None, observe_velocities=False, trajectory=None,
+        angle_deg=0.0,
+        fin=1,
+        time_limit=None,
+        random=None,
+        observe_velocities=False,
+        trajectory=None,
         environment_kwargs=None,
     ):
         return factory_for(scenarios.stuck_sweep(angle_deg, fin))(

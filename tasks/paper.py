@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from dm_control.utils import containers
 
-from xauv_mj.disturbances import disturbance_case
-from xauv_mj.params import VehicleParams
 from xauv_mj.tasks.common import register_tasks
-from xauv_mj.tasks.paper_plant import PaperPhysics
 from xauv_mj.tasks.scenarios import Scenario
+from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.vehicle.paper_physics import PaperPhysics
+from xauv_mj.vehicle.params import VehicleParams
 
 SUITE = containers.TaggedTasks()
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dm_control.utils import containers
 
-from xauv_mj.disturbances import disturbance_case
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
+from xauv_mj.vehicle.disturbances import disturbance_case
 
 SUITE = containers.TaggedTasks()
 CONFIG = "planar"
@@ -14,8 +14,8 @@ CONFIG = "planar"
 
 def make_physics(scenario: Scenario, config: str = CONFIG):
     """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step."""
-    from xauv_mj.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
-    from xauv_mj.physics import load_physics
+    from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+    from xauv_mj.vehicle.physics import load_physics
 
     return load_physics(
         config,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Mapping
+from collections.abc import Mapping
 
 _DEG = math.pi / 180.0
 
@@ -59,7 +59,7 @@ class Scenario:
         """Stuck fins as {fin number 1..4: angle rad}, the form physics and controllers take."""
         return dict(self.stuck_fins)
 
-    def with_time_limit(self, time_limit: float) -> "Scenario":
+    def with_time_limit(self, time_limit: float) -> Scenario:
         """The same scenario over another horizon (short runs in tests and the CLI)."""
         return dataclasses.replace(self, time_limit=float(time_limit))
 
@@ -71,13 +71,19 @@ def _stuck(*pairs_deg: tuple[int, float]) -> tuple[tuple[int, float], ...]:
 _PAPER = (
     Scenario("nominal", "Section 4.2: sinusoid, no disturbance, no fault"),
     Scenario("case1", "Section 4.3 case 1: time-varying disturbances", disturbance_case=1),
-    Scenario("case2", "Section 4.3 case 2: time-varying and state-dependent disturbances", disturbance_case=2),
+    Scenario(
+        "case2", "Section 4.3 case 2: time-varying and state-dependent disturbances", disturbance_case=2
+    ),
     Scenario("case3", "Section 4.3 case 3: segmented disturbances switching at 75 s", disturbance_case=3),
     Scenario("case4", "Table 2 case 4: fin 1 stuck at 0 deg, xi = 0.5", stuck_fins=_stuck((1, 0.0))),
     Scenario("case5", "Table 2 case 5: fin 1 stuck at 10 deg, xi = 0.5", stuck_fins=_stuck((1, 10.0))),
     Scenario("case6", "Table 2 case 6: fin 1 stuck at 20 deg, xi = 0.5", stuck_fins=_stuck((1, 20.0))),
     Scenario("case7", "Table 2 case 7: fin 1 stuck at 30 deg, xi = 0.5", stuck_fins=_stuck((1, 30.0))),
-    Scenario("case8", "Table 2 case 8: fins 1 and 2 stuck at 0 deg, xi = 0.5", stuck_fins=_stuck((1, 0.0), (2, 0.0))),
+    Scenario(
+        "case8",
+        "Table 2 case 8: fins 1 and 2 stuck at 0 deg, xi = 0.5",
+        stuck_fins=_stuck((1, 0.0), (2, 0.0)),
+    ),
     Scenario(
         "case8_xi1", "Table 2 case 8 with xi = 1 (Figs. 22-23)", stuck_fins=_stuck((1, 0.0), (2, 0.0)), xi=1.0
     ),

@@ -1,6 +1,6 @@
 """Test helpers: an observation that records which entries a policy reads, and a TimeStep around it."""
 
-from typing import Mapping
+from collections.abc import Mapping
 
 
 class Recording(Mapping):

@@ -15,14 +15,24 @@ import subprocess
 import sysconfig
 import venv
 
-
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-_IGNORE = shutil.ignore_patterns(".git", ".venv", ".ci-venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", "renders", ".cache")
+_IGNORE = shutil.ignore_patterns(
+    ".git",
+    ".venv",
+    ".ci-venv",
+    "build",
+    "dist",
+    "*.egg-info",
+    "__pycache__",
+    ".pytest_cache",
+    "renders",
+    ".cache",
+)
 
 _CHECK = r"""
 import pathlib, sys
 import xauv_mj, xauv_mj.models
-from xauv_mj.physics import load_physics, model_dir, scene_path
+from xauv_mj.vehicle.physics import load_physics, model_dir, scene_path
 pkg = pathlib.Path(xauv_mj.__file__).resolve().parent
 assert pathlib.Path(sys.prefix).resolve() in pkg.parents, (pkg, sys.prefix)
 assert model_dir().resolve() == pkg / "models", model_dir()
@@ -44,11 +54,25 @@ def test_non_editable_install_finds_models(tmp_path):
     venv.EnvBuilder(system_site_packages=False, with_pip=False).create(env_dir)
     py = env_dir / "bin" / "python"
     env_site = pathlib.Path(
-        subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], check=True, capture_output=True, text=True).stdout.strip()
+        subprocess.run(
+            [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
     )
-    deps = [p for p in site.getsitepackages() + [sysconfig.get_paths()["purelib"]] if pathlib.Path(p).is_dir()]
+    deps = [
+        p for p in site.getsitepackages() + [sysconfig.get_paths()["purelib"]] if pathlib.Path(p).is_dir()
+    ]
     (env_site / "_xauv_test_deps.pth").write_text("\n".join(dict.fromkeys(deps)) + "\n")
-    subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--no-deps", str(src)], check=True, cwd=tmp_path, timeout=300)
-    out = subprocess.run([str(py), "-c", _CHECK], check=True, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    subprocess.run(
+        [str(py), "-m", "pip", "install", "--quiet", "--no-deps", str(src)],
+        check=True,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    out = subprocess.run(
+        [str(py), "-c", _CHECK], check=True, cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
     assert out.stdout.startswith("OK"), out.stdout + out.stderr
     assert str(env_dir) in out.stdout

@@ -8,20 +8,19 @@ Subcommands are built by the ``_add_*`` functions listed in ``_SUBCOMMANDS``; a 
 
 from __future__ import annotations
 
-import os
-
 import argparse
 import importlib
 import io
 import json
 import math
+import os
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
-_PLUGIN_MODULES = ("xauv_mj.reproduce",)
+_PLUGIN_MODULES = ("xauv_mj.experiments.reproduce",)
 _CONTROLLERS = ("proposed", "pid", "smc")
 _PLANTS = ("mujoco", "mujoco-6dof", "paper")
 _DEFAULT_OUT = "renders"
@@ -66,15 +65,25 @@ def _add_video_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--width", type=_pixels, default=640, help="frame width in pixels (default 640)")
     g.add_argument("--height", type=_pixels, default=480, help="frame height in pixels (default 480)")
     g.add_argument("--fps", type=_positive_float, default=30.0, help="video frames per second (default 30)")
-    g.add_argument("--speedup", type=_positive_float, default=7.5,
-                   help="simulated seconds per video second (default 7.5: 150 s become 20 s)")
-    g.add_argument("--camera", default="follow", help="'follow' (default: beside the hull) or an MJCF camera name (track, chase)")
+    g.add_argument(
+        "--speedup",
+        type=_positive_float,
+        default=7.5,
+        help="simulated seconds per video second (default 7.5: 150 s become 20 s)",
+    )
+    g.add_argument(
+        "--camera",
+        default="follow",
+        help="'follow' (default: beside the hull) or an MJCF camera name (track, chase)",
+    )
 
 
 def _video_options(args):
-    from xauv_mj.render import VideoOptions
+    from xauv_mj.experiments.render import VideoOptions
 
-    return VideoOptions(width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera)
+    return VideoOptions(
+        width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera
+    )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -83,7 +92,9 @@ def _video_options(args):
 
 def _add_list(sub) -> None:
     p = sub.add_parser("list", help="list the tasks and the plants they run on")
-    p.add_argument("--tag", help="only tasks with this tag (paper, nominal, disturbance, stuck, sweep, random)")
+    p.add_argument(
+        "--tag", help="only tasks with this tag (paper, nominal, disturbance, stuck, sweep, random)"
+    )
     p.set_defaults(func=_cmd_list)
 
 
@@ -119,10 +130,18 @@ def _add_run(sub) -> None:
     p.add_argument("--video", action="store_true", help="also render an MP4")
     p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
     p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
-    p.add_argument("--duration", type=_positive_float, default=None,
-                   help="simulated seconds (default: the scenario's 150 s)")
-    p.add_argument("--angle", type=_finite_float, default=None,
-                   help="stuck_sweep only: stuck angle in deg; without it the whole sweep runs")
+    p.add_argument(
+        "--duration",
+        type=_positive_float,
+        default=None,
+        help="simulated seconds (default: the scenario's 150 s)",
+    )
+    p.add_argument(
+        "--angle",
+        type=_finite_float,
+        default=None,
+        help="stuck_sweep only: stuck angle in deg; without it the whole sweep runs",
+    )
     p.add_argument("--fin", type=int, default=1, help="stuck_sweep only: the stuck fin 1..4 (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_video_options(p)
@@ -140,13 +159,32 @@ def _fmt_cm(v: float) -> str:
 
 def summary_table(rows: Sequence[dict]) -> str:
     """A fixed-width table of runs: steady-state AVE, MAX, STDEV (cm), final error, wall time, speed."""
-    head = ("task", "plant", "controller", "AVE cm", "MAX cm", "STDEV cm", "final cm", "wall s", "x real time")
+    head = (
+        "task",
+        "plant",
+        "controller",
+        "AVE cm",
+        "MAX cm",
+        "STDEV cm",
+        "final cm",
+        "wall s",
+        "x real time",
+    )
     body = []
     for r in rows:
-        body.append((
-            r["task"], r["plant"], r["controller"], _fmt_cm(r["AVE"]), _fmt_cm(r["MAX"]), _fmt_cm(r["STDEV"]),
-            _fmt_cm(r["final"]), f"{r['wall_time']:.2f}", f"{r['real_time_factor']:.0f}",
-        ))
+        body.append(
+            (
+                r["task"],
+                r["plant"],
+                r["controller"],
+                _fmt_cm(r["AVE"]),
+                _fmt_cm(r["MAX"]),
+                _fmt_cm(r["STDEV"]),
+                _fmt_cm(r["final"]),
+                f"{r['wall_time']:.2f}",
+                f"{r['real_time_factor']:.0f}",
+            )
+        )
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
     out = io.StringIO()
     out.write("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip() + "\n")
@@ -159,14 +197,21 @@ def summary_table(rows: Sequence[dict]) -> str:
 def _row(label: str, plant: str, controller: str, res) -> dict:
     s = res.statistics
     return {
-        "task": label, "plant": plant, "controller": controller, "AVE": s["AVE"], "MAX": s["MAX"],
-        "STDEV": s["STDEV"], "final": float(res.log["error"][-1]), "wall_time": res.wall_time,
+        "task": label,
+        "plant": plant,
+        "controller": controller,
+        "AVE": s["AVE"],
+        "MAX": s["MAX"],
+        "STDEV": s["STDEV"],
+        "final": float(res.log["error"][-1]),
+        "wall_time": res.wall_time,
         "real_time_factor": res.real_time_factor,
     }
 
 
 def _cmd_run(args) -> int:
-    from xauv_mj import runner, tasks
+    from xauv_mj import tasks
+    from xauv_mj.experiments import runner
 
     _check_choice("controller", args.controller, _CONTROLLERS)
     _check_choice("plant", args.plant, _PLANTS)
@@ -191,19 +236,40 @@ def _cmd_run(args) -> int:
     rows, files, summary = [], [], []
     for task, kwargs in jobs:
         label = task if not kwargs else f"{task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
-        res = runner.run(task, args.controller, args.plant, seed=args.seed, time_limit=args.duration,
-                         task_kwargs=kwargs or None, out_dir=out, video=video, progress=not args.no_progress)
+        res = runner.run(
+            task,
+            args.controller,
+            args.plant,
+            seed=args.seed,
+            time_limit=args.duration,
+            task_kwargs=kwargs or None,
+            out_dir=out,
+            video=video,
+            progress=not args.no_progress,
+        )
         rows.append(_row(label, args.plant, args.controller, res))
         files.extend(res.files.values())
-        summary.append({"name": Path(res.files["log"]).stem, "task": task, "controller": args.controller,
-                        "plant": args.plant, "task_kwargs": json.dumps(kwargs), "seed": args.seed,
-                        **{k: res.statistics.get(k, math.nan) for k in ("AVE", "MAX", "STDEV", "AVE_x", "AVE_z",
-                                                                         "samples")},
-                        "wall_time": res.wall_time, "real_time_factor": res.real_time_factor,
-                        "log": res.files["log"]})
+        summary.append(
+            {
+                "name": Path(res.files["log"]).stem,
+                "task": task,
+                "controller": args.controller,
+                "plant": args.plant,
+                "task_kwargs": json.dumps(kwargs),
+                "seed": args.seed,
+                **{
+                    k: res.statistics.get(k, math.nan)
+                    for k in ("AVE", "MAX", "STDEV", "AVE_x", "AVE_z", "samples")
+                },
+                "wall_time": res.wall_time,
+                "real_time_factor": res.real_time_factor,
+                "log": res.files["log"],
+            }
+        )
         if len(jobs) > 1:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
-            runner.write_summary(out / f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv",
-                                 summary)
+            runner.write_summary(
+                out / f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv", summary
+            )
     print(summary_table(rows), end="")
     if any(not math.isfinite(r["AVE"]) for r in rows):
         print(f"(steady-state statistics need t >= {runner.STEADY_STATE_START:g} s; this run was shorter)")
@@ -237,7 +303,7 @@ def tracking_plot(log, path: str | os.PathLike, title: str) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from xauv_mj.runner import atomic_write_bytes
+    from xauv_mj.experiments.runner import atomic_write_bytes
 
     fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 6))
     ax0.plot(log["x_d"], log["z_d"], "k--", linewidth=1.0, label="desired")
@@ -260,7 +326,7 @@ def tracking_plot(log, path: str | os.PathLike, title: str) -> Path:
 
 
 def _cmd_demo(args) -> int:
-    from xauv_mj import runner
+    from xauv_mj.experiments import runner
 
     _check_choice("controller", args.controller, _CONTROLLERS)
     _check_choice("plant", args.plant, _PLANTS)
@@ -268,10 +334,21 @@ def _cmd_demo(args) -> int:
     video = None if args.no_video else _video_options(args)
     t0 = time.perf_counter()
     name = f"demo_nominal_{args.controller}_{args.plant}"
-    res = runner.run("nominal", args.controller, args.plant, time_limit=args.duration, out_dir=out, video=video,
-                     progress=not args.no_progress, name=name)
-    png = tracking_plot(res.log, out / f"{name}_tracking.png",
-                        f"nominal sinusoid, {args.controller} controller, {args.plant} plant")
+    res = runner.run(
+        "nominal",
+        args.controller,
+        args.plant,
+        time_limit=args.duration,
+        out_dir=out,
+        video=video,
+        progress=not args.no_progress,
+        name=name,
+    )
+    png = tracking_plot(
+        res.log,
+        out / f"{name}_tracking.png",
+        f"nominal sinusoid, {args.controller} controller, {args.plant} plant",
+    )
     wall = time.perf_counter() - t0
     print(summary_table([_row("nominal", args.plant, args.controller, res)]), end="")
     if "video" in res.files:
@@ -295,7 +372,9 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand (plugins included)."""
-    parser = _Parser(prog="xauv", description="X-rudder AUV on MuJoCo: the Xia et al. (2020) controller and tasks.")
+    parser = _Parser(
+        prog="xauv", description="X-rudder AUV on MuJoCo: the Xia et al. (2020) controller and tasks."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for add in _SUBCOMMANDS:
         add(sub)
@@ -307,9 +386,11 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             print(f"xauv: warning: the subcommands of {module} are unavailable: {e}", file=sys.stderr)
             continue
-        except Exception as e:  # noqa: BLE001  a broken plugin must not take list/run/demo down with it
-            print(f"xauv: warning: the subcommands of {module} are unavailable: {type(e).__name__}: {e}",
-                  file=sys.stderr)
+        except Exception as e:
+            print(
+                f"xauv: warning: the subcommands of {module} are unavailable: {type(e).__name__}: {e}",
+                file=sys.stderr,
+            )
             continue
         add = getattr(mod, "add_subcommand", None)
         if add is not None:
@@ -340,7 +421,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as e:
         print(f"xauv: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    except Exception as e:  # noqa: BLE001  a failed run: say what, with a non-zero code
+    except Exception as e:
         print(f"xauv: error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_FAILED
 

@@ -1,0 +1,100 @@
+"""Trajectories: analytic derivatives, U_d, v_d, v_d_dot and kappa (eqs. 5-9)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from xauv_mj.control.trajectory import DepthChange, Parametric, Sinusoid, StraightLine, path_point
+
+
+def _circle(R=20.0, w=0.05):
+    # a circle of radius R run at speed R w, starting level and curving downward
+    return Parametric(
+        x=lambda t: R * math.sin(w * t),
+        z=lambda t: R * (1.0 - math.cos(w * t)),
+        x_dot=lambda t: R * w * math.cos(w * t),
+        z_dot=lambda t: R * w * math.sin(w * t),
+        x_ddot=lambda t: -R * w * w * math.sin(w * t),
+        z_ddot=lambda t: R * w * w * math.cos(w * t),
+    )
+
+
+TRAJECTORIES = [Sinusoid(), StraightLine(gamma=0.2), DepthChange(), _circle()]
+
+
+def test_sinusoid_is_the_papers():
+    tr = Sinusoid()
+    for t in (0.0, 3.0, 47.5, 150.0):
+        x, z = tr.reference(t)
+        assert x == pytest.approx(t, abs=1e-12)
+        assert z == pytest.approx(10.0 + math.sin(0.1 * t), abs=1e-12)
+    p = tr.evaluate(0.0)
+    # x_d' = 1, z_d' = 0.1: U_d = sqrt(1.01), v_d = atan(-0.1)
+    assert p.U_d == pytest.approx(math.sqrt(1.01), rel=1e-12)
+    assert p.v_d == pytest.approx(math.atan(-0.1), rel=1e-12)
+
+
+def test_sinusoid_curvature_closed_form():
+    # graph z(x) = 10 + sin(0.1 x): with our sign kappa = -z''/(1 + z'^2)^(3/2)
+    tr = Sinusoid()
+    for t in np.linspace(0, 150, 31):
+        p = tr.evaluate(float(t))
+        zp, zpp = 0.1 * math.cos(0.1 * t), -0.01 * math.sin(0.1 * t)
+        assert p.kappa == pytest.approx(-zpp / (1 + zp * zp) ** 1.5, abs=1e-14)
+        assert p.v_d_dot == pytest.approx(p.kappa * p.U_d, rel=1e-12)
+
+
+@pytest.mark.parametrize("tr", TRAJECTORIES, ids=lambda t: type(t).__name__)
+def test_derivatives_match_finite_differences(tr):
+    # central differences with h = 1e-4 s are accurate to ~h^2 |x'''| < 1e-7 for these paths
+    h = 1e-4
+    for t in np.linspace(1.0, 120.0, 25):
+        t = float(t)
+        d = tr.derivatives(t)
+        dp, dm = tr.derivatives(t + h), tr.derivatives(t - h)
+        for i in range(4):
+            assert d[i + 2] == pytest.approx((dp[i] - dm[i]) / (2 * h), abs=1e-6)
+        p, pm, pn = tr.evaluate(t), tr.evaluate(t - h), tr.evaluate(t + h)
+        assert p.v_d_dot == pytest.approx((pn.v_d - pm.v_d) / (2 * h), abs=1e-6)
+
+
+def test_straight_line():
+    tr = StraightLine(x0=1.0, z0=5.0, speed=2.0, gamma=0.3)
+    p = tr.evaluate(4.0)
+    assert (p.x_d, p.z_d) == pytest.approx((1 + 8 * math.cos(0.3), 5 + 8 * math.sin(0.3)), abs=1e-12)
+    assert p.U_d == pytest.approx(2.0, rel=1e-12)
+    assert p.v_d == pytest.approx(-0.3, abs=1e-12)  # descending path: negative path angle
+    assert p.kappa == 0.0
+
+
+def test_depth_change_is_smooth_and_reaches_target():
+    tr = DepthChange(z0=10.0, z1=15.0, t0=20.0, duration=40.0)
+    assert tr.reference(0.0)[1] == 10.0
+    assert tr.reference(20.0)[1] == pytest.approx(10.0, abs=1e-12)
+    assert tr.reference(40.0)[1] == pytest.approx(12.5, abs=1e-12)  # smoothstep symmetric about its midpoint
+    assert tr.reference(60.0)[1] == pytest.approx(15.0, abs=1e-12)
+    for t in (20.0, 60.0):  # slope and curvature vanish at both ends (quintic smoothstep)
+        d = tr.derivatives(t)
+        assert d[3] == pytest.approx(0.0, abs=1e-12)
+        assert d[5] == pytest.approx(0.0, abs=1e-12)
+    # peak vertical speed of the quintic: 15/8 * dz / T
+    assert tr.derivatives(40.0)[3] == pytest.approx(15 / 8 * 5 / 40, rel=1e-12)
+
+
+def test_parametric_circle_curvature():
+    R = 20.0
+    tr = _circle(R=R)
+    for t in (0.0, 10.0, 30.0):
+        p = tr.evaluate(t)
+        assert abs(p.kappa) == pytest.approx(1.0 / R, rel=1e-12)
+        assert p.U_d == pytest.approx(R * 0.05, rel=1e-12)
+
+
+def test_zero_speed_is_rejected():
+    with pytest.raises(ValueError, match="U_d"):
+        path_point(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="speed"):
+        StraightLine(speed=0.0)
+    with pytest.raises(ValueError, match="duration"):
+        DepthChange(duration=-1.0)

@@ -1,0 +1,231 @@
+"""The xauv command: exit codes, messages, files."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from xauv_mj import cli
+from xauv_mj.experiments.runner import EpisodeLog
+
+
+def test_list_names_every_task_and_plant(capsys):
+    assert cli.main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in (
+        "nominal",
+        "case3",
+        "case8_xi1",
+        "stuck_sweep",
+        "random_start",
+        "mujoco-6dof",
+        "paper",
+        "smc",
+    ):
+        assert name in out
+    assert cli.main(["list", "--tag", "disturbance"]) == 0
+    out = capsys.readouterr().out
+    assert "case2" in out and "case5" not in out
+
+
+def test_run_prints_the_summary_table_and_writes_the_log(tmp_path, capsys):
+    code = cli.main(
+        [
+            "run",
+            "case4",
+            "--plant",
+            "paper",
+            "--controller",
+            "pid",
+            "--duration",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "AVE cm" in out and "case4" in out and "pid" in out
+    assert "need t >= 50 s" in out  # a 1 s run has no steady state, and says so
+    log = EpisodeLog.load(tmp_path / "case4_pid_paper.npz")
+    assert log.n_steps == 51 and log.meta["controller"] == "pid"
+
+
+def test_run_the_stuck_sweep_at_one_angle(tmp_path, capsys):
+    code = cli.main(
+        [
+            "run",
+            "stuck_sweep",
+            "--angle",
+            "-20",
+            "--plant",
+            "paper",
+            "--duration",
+            "0.5",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    log = EpisodeLog.load(next(tmp_path.glob("stuck_sweep*.npz")))
+    assert log["fins"][0, 0] == pytest.approx(np.radians(-20.0))
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["run", "case9", "--plant", "paper"], "unknown task 'case9'"),
+        (["run", "nominal", "--plant", "ocean"], "unknown plant 'ocean'"),
+        (["run", "nominal", "--plant", "paper", "--controller", "lqr"], "unknown controller 'lqr'"),
+        (["run", "nominal", "--plant", "paper", "--duration", "-3"], "positive"),
+        (["run", "nominal", "--plant", "paper", "--angle", "10"], "stuck_sweep task only"),
+        (["run", "stuck_sweep", "--plant", "paper", "--angle", "45"], "[-30, 30]"),
+        (["list", "--tag", "fast"], "unknown tag 'fast'"),
+        (["fly"], "invalid choice"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path):
+    code = cli.main(argv + (["--out", str(tmp_path)] if argv[0] == "run" else []))
+    assert code == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing half-written
+
+
+def test_no_command_exits_2_with_help(capsys):
+    assert cli.main([]) == 2
+    assert "COMMAND" in capsys.readouterr().err
+
+
+def test_unwritable_output_folder_exits_2(tmp_path, capsys):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    code = cli.main(["run", "nominal", "--plant", "paper", "--duration", "0.1", "--out", str(blocker / "x")])
+    assert code == 2
+    assert str(blocker / "x") in capsys.readouterr().err
+
+
+def test_console_script_entry_point_runs(tmp_path):
+    # Run outside the checkout: there `python -m` would put the source tree first on sys.path, and
+    # the source tree keeps tasks/ beside xauv_mj/ (pyproject installs it inside the package).
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "xauv_mj.cli",
+            "run",
+            "nominal",
+            "--plant",
+            "paper",
+            "--duration",
+            "0.2",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "wrote" in proc.stdout
+
+
+def test_demo_writes_video_plot_and_log_and_says_where(tmp_path, capsys):
+    code = cli.main(
+        [
+            "demo",
+            "--out",
+            str(tmp_path),
+            "--duration",
+            "0.4",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--fps",
+            "10",
+            "--speedup",
+            "1",
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    out = capsys.readouterr().out
+    names = sorted(p.name for p in tmp_path.iterdir())
+    stem = "demo_nominal_proposed_mujoco"
+    assert names == [f"{stem}.mp4", f"{stem}.npz", f"{stem}_tracking.png"]
+    for name in names:
+        assert str(tmp_path / name) in out
+    from xauv_mj.experiments.render import read_video
+
+    assert read_video(tmp_path / f"{stem}.mp4").shape == (5, 64, 96, 3)  # t = 0, 0.1, ..., 0.4 s
+    assert (tmp_path / f"{stem}_tracking.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_with_video_on_the_paper_plant(tmp_path, capsys):
+    code = cli.main(
+        [
+            "run",
+            "case1",
+            "--plant",
+            "paper",
+            "--video",
+            "--duration",
+            "0.2",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--fps",
+            "10",
+            "--speedup",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    assert (tmp_path / "case1_proposed_paper.mp4").exists()
+    assert "case1_proposed_paper.mp4" in capsys.readouterr().out
+
+
+def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):
+    code = cli.main(
+        [
+            "run",
+            "nominal",
+            "--plant",
+            "paper",
+            "--video",
+            "--camera",
+            "periscope",
+            "--duration",
+            "0.2",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert code == 2
+    assert "periscope" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plugin_module_adds_its_subcommand(monkeypatch, capsys):
+    import types
+
+    fake = types.ModuleType("xauv_mj.experiments.reproduce")
+
+    def add_subcommand(sub):
+        p = sub.add_parser("reproduce", help="reproduce the paper")
+        p.set_defaults(func=lambda args: print("reproduced") or 0)
+
+    fake.add_subcommand = add_subcommand
+    monkeypatch.setitem(sys.modules, "xauv_mj.experiments.reproduce", fake)
+    assert cli.main(["reproduce"]) == 0
+    assert "reproduced" in capsys.readouterr().out

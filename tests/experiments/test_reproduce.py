@@ -1,0 +1,93 @@
+"""The --quick reproduction: every figure and the report exist, numbers are finite, claims come from runs."""
+
+import json
+import math
+import pathlib
+import re
+
+import numpy as np
+import pytest
+
+from xauv_mj.experiments import reproduce
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduction")
+    result = reproduce.reproduce(out, jobs=2, quick=True, progress=False)
+    return out, result
+
+
+def test_every_figure_and_the_report_exist(quick):
+    out, result = quick
+    figures = [pathlib.Path(f) for f in result["figures"]]
+    # 20 figures: Figs. 4-23 grouped as in make_figures, the xi trade-off and four plant overlays.
+    assert len(figures) == 20
+    for f in figures:
+        assert f.exists() and f.stat().st_size > 10_000, f  # a PNG with axes and lines, not an empty canvas
+    report = (out / "REPORT.md").read_text()
+    for heading in (
+        "## Claims of Section 4",
+        "## Paper model against rigid-body physics",
+        "## The xi trade-off",
+        "## Errata, measured on the closed loop (paper ODE)",
+    ):
+        assert heading in report
+    for f in figures:
+        assert f.name in report  # every figure is linked from the report
+
+
+def test_numbers_in_the_report_are_finite(quick):
+    out, _ = quick
+    report = (out / "REPORT.md").read_text()
+    assert not re.search(r"\bnan\b|\binf\b", report, re.IGNORECASE)
+    claims = json.loads((out / "claims.json").read_text())
+    assert len(claims) == 17
+    for c in claims:
+        assert isinstance(c["confirmed"], bool)
+        numbers = [float(x) for x in re.findall(r"-?\d+\.\d+", c["value"])]
+        assert numbers and all(math.isfinite(x) for x in numbers), c
+
+
+def test_claims_are_computed_from_the_runs(quick, tmp_path):
+    """Doctor one cached episode: the verdict that depends on it must flip when re-rendered."""
+    out, _ = quick
+    scenarios = reproduce.paper_scenarios(quick=True)
+    key = reproduce.Run(scenarios["nominal"], "pid", "paper").key
+    cached = sorted((out / "cache").glob(f"{key}_*.npz"))
+    assert len(cached) == 1
+    results = {p.name.rsplit("_", 1)[0]: reproduce._load_npz(p) for p in (out / "cache").glob("*.npz")}
+    before = {c.text: c.confirmed for c in reproduce.claims(results, scenarios)}
+    doctored = dict(results[key])
+    doctored["error"] = np.asarray(doctored["error"]) * 1e-3  # PID now tracks a thousand times better
+    results[key] = doctored
+    after = {c.text: c.confirmed for c in reproduce.claims(results, scenarios)}
+    claim = "The proposed controller has the smallest steady-state AVE error."
+    smallest_before = before[claim]
+    assert after[claim] is False
+    # And the report written from the doctored results says so in its table.
+    text = reproduce.write_report(tmp_path / "R.md", results, scenarios, [], {"test": "doctored"})
+    row = next(line for line in text.splitlines() if claim in line)
+    assert row.rstrip().endswith("NOT confirmed |")
+    assert isinstance(smallest_before, bool)
+
+
+def test_second_run_uses_the_cache(quick):
+    out, first = quick
+    again = reproduce.reproduce(out, jobs=1, quick=True, progress=False)
+    assert first["ran"] == first["episodes"] > 0
+    # Every episode and the errata runs come from the cache: only rendering remains.
+    assert again["episodes"] == first["episodes"] and again["ran"] == 0
+    assert again["text"].split("## Errata")[1] == first["text"].split("## Errata")[1]
+
+
+def test_cli_rejects_bad_input_with_a_named_value(tmp_path, capsys):
+    from xauv_mj import cli
+
+    assert cli.main(["reproduce", "--jobs", "0", "--out", str(tmp_path / "r")]) == 2
+    assert "jobs must be a positive integer, got 0" in capsys.readouterr().err
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert cli.main(["reproduce", "--out", str(blocker / "sub")]) == 2
+    assert str(blocker / "sub") in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()  # nothing half-made behind the error

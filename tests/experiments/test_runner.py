@@ -1,0 +1,148 @@
+"""The runner: complete logs, the paper's statistics, .npz files, incremental and atomic writes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from xauv_mj.experiments import runner
+from xauv_mj.experiments.runner import EpisodeLog, Job, steady_state_statistics
+
+
+def test_statistics_of_a_known_error_signal():
+    t = np.arange(0.0, 150.0 + 1e-9, 0.02)
+    # e_x = 0.03 + 0.01 sin(t), e_z = 0: after t = 50 the error's mean is 0.03 (whole periods up to
+    # rounding of the window), max 0.04, and the standard deviation of a sine 0.01/sqrt(2).
+    e_x = 0.03 + 0.01 * np.sin(2 * np.pi * t / 10.0)
+    e_x[t < 50.0] = 5.0  # the transient must not count
+    log = {"t": t, "e_x": e_x, "e_z": np.zeros_like(t), "error": np.abs(e_x)}
+    s = steady_state_statistics(log, 50.0)
+    assert s["samples"] == 5001
+    assert s["AVE"] == pytest.approx(0.03, abs=1e-6)
+    assert s["MAX"] == pytest.approx(0.04, abs=1e-9)
+    assert s["STDEV"] == pytest.approx(0.01 / math.sqrt(2), rel=1e-3)
+    assert s["AVE_z"] == 0.0 and s["MAX_z"] == 0.0
+    short = steady_state_statistics({k: v[t < 10] for k, v in log.items()}, 50.0)
+    assert short["samples"] == 0 and math.isnan(short["AVE"])
+
+
+def test_run_logs_every_signal_and_saves_npz(tmp_path):
+    res = runner.run("case1", "proposed", "paper", time_limit=2.0, out_dir=tmp_path)
+    log = res.log
+    n = round(2.0 / 0.02) + 1
+    for key in (
+        "t",
+        "x",
+        "z",
+        "theta",
+        "u",
+        "w",
+        "q",
+        "x_d",
+        "z_d",
+        "e_x",
+        "e_z",
+        "error",
+        "reward",
+        "thrust",
+        "d_u",
+        "d_w",
+        "d_q",
+        "u_hat",
+        "w_hat",
+        "d_u_hat",
+        "d_w_hat",
+        "d_q_hat",
+        "u_d",
+        "q_d",
+        "tau_qd",
+    ):
+        assert log[key].shape == (n,), key
+        assert np.all(np.isfinite(log[key])), key
+    assert log["fins"].shape == (n, 4) and log["fins_cmd"].shape == (n, 4)
+    # True velocities are logged although the controller never sees them: the paper's start.
+    assert log["u"][0] == pytest.approx(0.1) and log["w"][0] == 0.0
+    # The applied disturbance is case 1's formula at the logged time and state.
+    assert log["d_u"][10] == pytest.approx(0.01 * math.sin(0.1 * log["t"][10]) + 0.01, abs=1e-15)
+    np.testing.assert_allclose(log["error"], np.hypot(log["e_x"], log["e_z"]), atol=1e-15)
+    assert np.all((log["reward"] >= 0) & (log["reward"] <= 1))
+    saved = EpisodeLog.load(res.files["log"])
+    assert set(saved) == set(log)
+    np.testing.assert_array_equal(saved["fins"], log["fins"])
+    assert saved.meta["task"] == "case1" and saved.meta["plant"] == "paper" and saved.meta["complete"] is True
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case1_proposed_paper.npz"]  # no temp files left
+
+
+class _Interrupting:
+    """Wraps a policy and raises KeyboardInterrupt at step ``k``, as Ctrl-C would."""
+
+    def __init__(self, policy, k):
+        self.policy, self.k, self.n = policy, k, 0
+
+    def __call__(self, ts):
+        self.n += 1
+        if self.n > self.k:
+            raise KeyboardInterrupt
+        return self.policy(ts)
+
+    def diagnostics(self):
+        return self.policy.diagnostics()
+
+
+def test_an_interrupted_run_keeps_what_it_finished(tmp_path, monkeypatch):
+    from xauv_mj.control import policy as policy_mod
+
+    original = policy_mod.ControllerPolicy.for_environment
+
+    def interrupting(env, controller="proposed", **kw):
+        return _Interrupting(original(env, controller, **kw), 30)
+
+    monkeypatch.setattr(policy_mod.ControllerPolicy, "for_environment", staticmethod(interrupting))
+    with pytest.raises(KeyboardInterrupt):
+        runner.run("nominal", "pid", "paper", time_limit=5.0, out_dir=tmp_path)
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert files == ["nominal_pid_paper.partial.npz"]
+    part = EpisodeLog.load(tmp_path / files[0])
+    assert part.n_steps == 30 and part.meta["complete"] is False
+    assert part["t"][-1] == pytest.approx(29 * 0.02)
+
+
+def test_batch_writes_summary_after_each_episode_and_resumes(tmp_path):
+    jobs = [Job("nominal", "pid", "paper", time_limit=1.0), Job("case4", "pid", "paper", time_limit=1.0)]
+    seen = []
+    rows = runner.run_batch(jobs, tmp_path, on_result=lambda job, res: seen.append(job.name))
+    assert seen == ["nominal_pid_paper", "case4_pid_paper"]
+    assert [r["name"] for r in rows] == seen
+    text = (tmp_path / "summary.csv").read_text().splitlines()
+    assert text[0].startswith("name,task,controller,plant") and len(text) == 3
+    # A second call finds both logs and runs nothing.
+    seen.clear()
+    again = runner.run_batch(jobs, tmp_path, on_result=lambda job, res: seen.append(job.name))
+    assert seen == [] and [r["name"] for r in again] == [r["name"] for r in rows]
+
+
+def test_sweep_jobs_cover_the_fin_range():
+    jobs = runner.sweep_jobs(plant="paper")
+    angles = [dict(j.task_kwargs)["angle_deg"] for j in jobs]
+    assert angles[0] == -30.0 and angles[-1] == 30.0 and len({j.name for j in jobs}) == len(jobs)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(task="nominal", controller="lqr", plant="paper"), "'lqr'"),
+        (dict(task="nominal", controller="pid", plant="mars"), "'mars'"),
+        (dict(task="case42", controller="pid", plant="paper"), "'case42'"),
+    ],
+)
+def test_bad_names_are_rejected_before_anything_is_written(tmp_path, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        runner.run(out_dir=tmp_path, time_limit=1.0, **kwargs)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output_folder_is_named(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(ValueError, match="cannot be created|not a writable folder"):
+        runner.run("nominal", "pid", "paper", time_limit=1.0, out_dir=blocker / "sub")

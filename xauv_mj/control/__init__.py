@@ -1,0 +1,1 @@
+"""Control: trajectories, guidance, observers, dynamics laws, fin allocation, controllers, the policy."""

@@ -1,0 +1,591 @@
+"""Optimal fin allocation of eq. (39): PIQP dense QP, exact one-axis solution, SLSQP reference.
+
+The pitch moment of eq. (4) is linear in the fin angles, tau_q = b^T delta with b = u^2 M_uud
+(kg/rad times (m/s)^2 = N m per rad). The cost of (39),
+
+    J = xi (b^T delta - tau_qd)^2 + (1 - xi) delta^T delta,   |delta_i| <= delta_bar,
+
+is therefore the box-constrained QP  min 1/2 delta^T P delta + c^T delta  with
+P = 2 (xi b b^T + w I), c = -2 xi tau_qd b and w = 1 - xi. Fin angles are in radians (erratum:
+the units of M_uud make degrees wrong by a factor 57 in the torque term).
+
+Choices, each tested in tests/test_allocation.py:
+- A stuck fin i is the equal bounds delta_l = delta_u = its stuck angle; the problem keeps its size
+  and a new fault is one ``update``.
+- At xi = 1 the cost is only positive semidefinite; the effort weight is floored at
+  ``reg`` (w = max(1 - xi, reg), reg = 1e-3), which returns the minimum-norm minimiser to within
+  reg / |b|^2 relative (5e-5 at u = 1 m/s).
+- After every solve the status is checked; anything but PIQP_SOLVED, or a non-finite result,
+  falls back to the exact one-axis solution (:func:`exact_allocation`). The result is copied out
+  of solver memory, clipped to the box, and stuck fins are set exactly.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import piqp
+from scipy import optimize
+
+from xauv_mj.vehicle.params import FinGeometry, VehicleParams
+
+N_FINS = 4
+_SOLVED = piqp.PIQP_SOLVED
+
+
+class AllocStatus(enum.IntEnum):
+    """Outcome of one allocation."""
+
+    SOLVED = 0  # PIQP returned PIQP_SOLVED and a finite point
+    FALLBACK = 1  # PIQP failed; the exact one-axis solution was returned instead
+
+
+def check_xi(xi: float) -> float:
+    """xi as a float, or ValueError naming it if it is not in [0, 1]."""
+    try:
+        x = float(xi)
+    except (TypeError, ValueError):
+        raise ValueError(f"xi must be a number in [0, 1], got {xi!r}") from None
+    if not (0.0 <= x <= 1.0):
+        raise ValueError(f"xi must be in [0, 1], got {xi!r}")
+    return x
+
+
+def check_stuck_fins(stuck_fins: Mapping[int, float] | None, fin_max: float) -> dict[int, float]:
+    """Validated {fin number 1..4: angle (rad)}; ValueError naming a bad index or angle."""
+    if stuck_fins is None:
+        return {}
+    if not isinstance(stuck_fins, Mapping):
+        raise ValueError(f"stuck_fins must be a mapping {{fin number 1..4: angle rad}}, got {stuck_fins!r}")
+    out: dict[int, float] = {}
+    for k, v in stuck_fins.items():
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= N_FINS:
+            raise ValueError(f"stuck fin index must be an integer 1..4, got {k!r}")
+        try:
+            a = float(v)
+        except (TypeError, ValueError):
+            raise ValueError(f"stuck angle of fin {k} must be a number (rad), got {v!r}") from None
+        if not math.isfinite(a) or abs(a) > fin_max + 1e-12:
+            raise ValueError(f"stuck angle of fin {k} is {v!r} rad, beyond the limit +-{fin_max:.6g} rad")
+        out[int(k)] = max(-fin_max, min(fin_max, a))
+    return out
+
+
+def paper_cost(delta: np.ndarray, b: np.ndarray, tau_qd: float, xi: float) -> float:
+    """The cost J of eq. (39) (no regularisation)."""
+    e = float(b @ delta) - tau_qd
+    return xi * e * e + (1.0 - xi) * float(delta @ delta)
+
+
+def exact_allocation(
+    b: np.ndarray,
+    tau_qd: float,
+    xi: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    w: float | None = None,
+) -> np.ndarray:
+    """Exact minimiser of xi (b^T d - tau)^2 + w |d|^2 over the box [lower, upper].
+
+    Each fin is d_i = clip(kappa b_i, lower_i, upper_i); kappa is the root of the increasing
+    piecewise-linear phi(kappa) = kappa w/xi + b^T d(kappa) - tau, found between breakpoints.
+    ``w`` defaults to 1 - xi. With w = 0 (xi = 1 unregularised) this is the minimum-norm
+    minimiser: the smallest |kappa| that reaches tau, or the box corner if tau is out of reach.
+    """
+    b = np.asarray(b, dtype=float)
+    lo = np.asarray(lower, dtype=float)
+    hi = np.asarray(upper, dtype=float)
+    if w is None:
+        w = 1.0 - xi
+    zero = np.clip(np.zeros_like(b), lo, hi)
+    if xi <= 0.0:
+        return zero
+    slope0 = w / xi
+    free = (hi > lo) & (b != 0.0)
+    if not np.any(free):
+        return zero
+    fixed_torque = float(np.dot(b[~free], zero[~free]))
+    bf, lf, hf = b[free], lo[free], hi[free]
+    bp = np.concatenate([lf / bf, hf / bf])
+    bp.sort()
+
+    def phi(k: float) -> float:
+        return k * slope0 + float(np.dot(bf, np.clip(k * bf, lf, hf))) + fixed_torque - tau_qd
+
+    vals = np.array([phi(k) for k in bp])
+    if vals[0] >= 0.0:
+        # left of every breakpoint all free fins are clipped; phi has slope w/xi there
+        kappa = bp[0] - vals[0] / slope0 if slope0 > 0.0 else -math.inf
+    elif vals[-1] <= 0.0:
+        kappa = bp[-1] - vals[-1] / slope0 if slope0 > 0.0 else math.inf
+    else:
+        j = int(np.searchsorted(vals, 0.0))  # vals[j-1] < 0 <= vals[j]
+        k0, k1, f0, f1 = bp[j - 1], bp[j], vals[j - 1], vals[j]
+        kappa = k0 - f0 * (k1 - k0) / (f1 - f0)
+    if math.isinf(kappa):
+        out = zero.copy()
+        out[free] = np.where(kappa * bf > 0, hf, lf)
+        return out
+    return np.clip(kappa * b, lo, hi)
+
+
+class _BoxAllocator:
+    """What both fin allocators share: the fin box, stuck fins as equal bounds, the effort floor and
+    one PIQP DenseSolver set up once."""
+
+    def _init_box(self, fin_max: float, reg: float) -> None:
+        if not (math.isfinite(fin_max) and fin_max > 0.0):
+            raise ValueError(f"fin_max must be positive and finite (rad), got {fin_max!r}")
+        if not (math.isfinite(reg) and reg > 0.0):
+            raise ValueError(f"reg must be positive, got {reg!r}")
+        self.fin_max = fin_max
+        self.reg = float(reg)
+        self._P = np.zeros((N_FINS, N_FINS), order="F")
+        self._c = np.zeros(N_FINS)
+        self._lower = np.full(N_FINS, -fin_max)
+        self._upper = np.full(N_FINS, fin_max)
+        self._stuck: dict[int, float] = {}
+        self.last_piqp_status = None
+        self.n_fallbacks = 0
+
+    def _setup_solver(self) -> None:
+        self._solver = piqp.DenseSolver()
+        self._solver.settings.verbose = False
+        # Shapes are validated before setup: a solve after a failed setup segfaults (allocation.md).
+        if not (
+            self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)
+        ):
+            raise RuntimeError("allocation QP matrices have the wrong shape or layout")
+        lo, hi = self._solver_bounds()
+        self._solver.setup(P=self._P, c=self._c, x_l=lo, x_u=hi)
+
+    def _solver_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box in the solver's units."""
+        return self._lower, self._upper
+
+    def _set_bounds(self, stuck: dict[int, float]) -> None:
+        self._lower[:] = -self.fin_max
+        self._upper[:] = self.fin_max
+        for k, a in stuck.items():
+            self._lower[k - 1] = a
+            self._upper[k - 1] = a
+        self._stuck = dict(stuck)
+
+    # configuration -------------------------------------------------------------------------
+    @property
+    def weight_effort(self) -> float:
+        """Effective effort weight w = max(1 - xi, reg)."""
+        return max(1.0 - self.xi, self.reg)
+
+    @property
+    def stuck_fins(self) -> dict[int, float]:
+        """Stuck fins {fin number 1..4: angle rad} (a copy)."""
+        return dict(self._stuck)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._lower.copy()
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._upper.copy()
+
+    def set_stuck_fins(self, stuck_fins: Mapping[int, float] | None) -> None:
+        """Replace the set of stuck fins (None or {} frees them all)."""
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
+        lo, hi = self._solver_bounds()
+        self._solver.update(x_l=lo, x_u=hi)
+
+
+class FinAllocator(_BoxAllocator):
+    """Eq. (39) solved by a PIQP DenseSolver that is set up once and updated every step.
+
+    Parameters
+    ----------
+    params : VehicleParams
+        Supplies M_uud (kg/rad) and the default fin limit.
+    xi : float
+        Weight of the torque error, in [0, 1] (Section 4.1: 0.5).
+    stuck_fins : dict {fin number 1..4: angle rad}, optional
+        Fins held at a fixed angle (Table 2).
+    fin_max : float, optional
+        Symmetric fin limit, rad; defaults to ``params.fin_max`` (30 deg).
+    reg : float
+        Floor on the effort weight, so that xi = 1 returns the minimum-norm solution.
+    units : "rad" or "deg"
+        Unit of delta inside the cost J. "rad" is right (M_uud is per radian); "deg" reproduces
+        the unit slip in which the effort term dominates (an experiment, docs/errata_control.md).
+        Inputs and outputs are radians either way.
+    """
+
+    def __init__(
+        self,
+        params: VehicleParams = VehicleParams(),
+        xi: float = 0.5,
+        stuck_fins: Mapping[int, float] | None = None,
+        fin_max: float | None = None,
+        reg: float = 1e-3,
+        units: str = "rad",
+    ):
+        if units not in ("rad", "deg"):
+            raise ValueError(f"units must be 'rad' or 'deg', got {units!r}")
+        self.units = units
+        self._scale = 1.0 if units == "rad" else math.pi / 180.0  # rad per solver unit
+        self.params = params
+        self._init_box(params.fin_max if fin_max is None else float(fin_max), reg)
+        self._M = np.array(params.M_uud, dtype=float)
+        if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
+            raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
+        self._Ms = self._M * self._scale  # torque row per solver unit
+        self._MMt = np.asfortranarray(np.outer(self._Ms, self._Ms))  # P's layout: a contiguous ufunc loop
+        self._ylo = self._lower / self._scale  # bounds in solver units
+        self._yhi = self._upper / self._scale
+        self.set_xi(xi)
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
+        self._fill(1.0, 0.0)
+        self._setup_solver()
+
+    def set_xi(self, xi: float) -> None:
+        """Change the weight xi of eq. (39); ValueError if outside [0, 1]."""
+        self.xi = check_xi(xi)
+        self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
+
+    def _solver_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._ylo, self._yhi
+
+    def _set_bounds(self, stuck: dict[int, float]) -> None:
+        super()._set_bounds(stuck)
+        np.divide(self._lower, self._scale, out=self._ylo)
+        np.divide(self._upper, self._scale, out=self._yhi)
+        self._box = tuple(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin, floats
+
+    # solving -------------------------------------------------------------------------------
+    def _fill(self, tau_qd: float, u: float) -> None:
+        u2 = u * u
+        xi = self.xi
+        np.multiply(self._MMt, 2.0 * xi * u2 * u2, out=self._P)
+        np.add(self._P, self._wI2, out=self._P)
+        np.multiply(self._Ms, -2.0 * xi * tau_qd * u2, out=self._c)
+
+    def b(self, u: float) -> np.ndarray:
+        """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
+        return (u * u) * self._M
+
+    def allocate(self, tau_qd: float, u: float) -> tuple[np.ndarray, AllocStatus]:
+        """Fin angles (4,) rad for the desired pitch moment tau_qd (N m) at surge speed u (m/s)."""
+        if not (math.isfinite(tau_qd) and math.isfinite(u)):
+            raise ValueError(f"tau_qd and u must be finite, got tau_qd={tau_qd!r}, u={u!r}")
+        self._fill(tau_qd, u)
+        s = self._solver
+        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
+        status = s.solve()
+        self.last_piqp_status = status
+        if status == _SOLVED:
+            # Copied out as floats (result.x is a view the next solve overwrites), scaled and clipped
+            # to the box with plain comparisons (NaN passes through to the check below): the box is
+            # exact and stuck fins (lower = upper) are exact. Floats: 4 numpy calls cost ~1.5 us here.
+            xs = s.result.x.tolist()
+            if self._scale != 1.0:
+                xs = [v * self._scale for v in xs]
+            vals = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(xs, self._box)]
+            if math.isfinite(vals[0] + vals[1] + vals[2] + vals[3]):
+                return np.array(vals), AllocStatus.SOLVED
+        self.n_fallbacks += 1
+        return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
+
+    def allocate_exact(self, tau_qd: float, u: float, regularised: bool = True) -> np.ndarray:
+        """The exact one-axis solution of the same problem (:func:`exact_allocation`).
+
+        ``regularised=False`` uses w = 1 - xi exactly (at xi = 1: the true minimum-norm minimiser).
+        """
+        w = self.weight_effort if regularised else 1.0 - self.xi
+        sc = self._scale
+        y = exact_allocation(self.b(u) * sc, tau_qd, self.xi, self._ylo, self._yhi, w=w)
+        return np.clip(y * sc, self._lower, self._upper)
+
+    def allocate_slsqp(
+        self, tau_qd: float, u: float, x0: np.ndarray | None = None, ftol: float = 1e-14
+    ) -> np.ndarray:
+        """Reference for the paper's SQP: scipy SLSQP on the printed cost J of eq. (39).
+
+        Only the free fins are optimisation variables; stuck fins are fixed. ``ftol`` is tight
+        by default so that the objective matches PIQP's to 1e-6 (scipy's default is 1e-6).
+        """
+        sc = self._scale
+        b = self.b(u) * sc
+        xi = self.xi
+        free = self._upper > self._lower
+        out = self._lower.copy()
+        if not np.any(free):
+            return out
+        bf = b[free]
+        t_fixed = float(b[~free] @ (out[~free] / sc))
+        bounds = list(zip(self._ylo[free], self._yhi[free]))
+
+        def fun(d):
+            e = float(bf @ d) + t_fixed - tau_qd
+            return xi * e * e + (1.0 - xi) * float(d @ d), 2.0 * xi * e * bf + 2.0 * (1.0 - xi) * d
+
+        start = np.zeros(int(free.sum())) if x0 is None else np.asarray(x0, dtype=float)[free] / sc
+        res = optimize.minimize(
+            fun, start, jac=True, method="SLSQP", bounds=bounds, options={"ftol": ftol, "maxiter": 200}
+        )
+        out[free] = np.clip(res.x * sc, self._lower[free], self._upper[free])
+        return out
+
+    def cost(self, delta: np.ndarray, tau_qd: float, u: float) -> float:
+        """The printed cost J of eq. (39) at delta (rad), with delta in ``units`` inside J."""
+        sc = self._scale
+        return paper_cost(np.asarray(delta, dtype=float) / sc, self.b(u) * sc, tau_qd, self.xi)
+
+
+# ----------------------------------------------------------------------------------------------
+# Beyond the paper: three-axis (roll, pitch, yaw) allocation for the 6-DOF plant.
+
+AXES = ("K", "M", "N")  # roll, pitch, yaw moments, paper body frame
+
+
+def fin_moment_matrix(geometry: FinGeometry = FinGeometry()) -> np.ndarray:
+    """(K, M, N) moments per unit u^2 delta_i of each fin, shape (3, 4), N m s^2/(m^2 rad).
+
+    Not in the paper (its eq. (4) keeps only the M row). Fin i's normal force
+    k_lift sigma_i t_i acts at r_i = (x_hinge, r_cp e_r,i); the moment is r_i x F_i, so
+    K_i = -r_cp k sigma_i, M_i = x_hinge k sigma_i cos(phi_i), N_i = x_hinge k sigma_i sin(phi_i)
+    (vehicle.md, X-fin table). The M row equals Table 1's M_uud to its four printed digits.
+    """
+    k = float(geometry.k_lift)
+    if not (math.isfinite(k) and k > 0.0):
+        raise ValueError(f"FinGeometry.k_lift must be positive and finite, got {geometry.k_lift!r}")
+    B = np.zeros((3, N_FINS))
+    for i in range(N_FINS):
+        force = k * geometry.tangent(i)
+        arm = np.array([geometry.x_hinge, 0.0, 0.0]) + geometry.r_cp * geometry.radial(i)
+        B[:, i] = np.cross(arm, force)
+    if not np.all(np.isfinite(B)):
+        raise ValueError(f"fin geometry gives a non-finite moment matrix: {geometry!r}")
+    return B
+
+
+def check_axis_weights(weights) -> tuple[float, float, float]:
+    """Per-axis weights (w_K, w_M, w_N) as floats, or ValueError naming them."""
+    try:
+        w = tuple(float(v) for v in weights)
+    except (TypeError, ValueError):
+        raise ValueError(f"axis weights must be 3 numbers (w_K, w_M, w_N), got {weights!r}") from None
+    if len(w) != 3 or not all(math.isfinite(v) and v >= 0.0 for v in w):
+        raise ValueError(f"axis weights must be 3 finite numbers >= 0 (w_K, w_M, w_N), got {weights!r}")
+    return w
+
+
+# Default priorities (w_K, w_M, w_N), dimensionless, on moment errors in N m (not in the paper).
+# The columns of B split into three orthogonal fin modes (vehicle.md) of norms |b_M| = |b_N| =
+# 4.35 and |b_K| = 0.83 N m/rad at u = 1 m/s. Unsaturated, axis a receives the fraction
+# xi w_a^2 |b_a|^2 u^4 / (xi w_a^2 |b_a|^2 u^4 + 1 - xi) of its demand: 98 % yaw, 95 % pitch,
+# 73 % roll at u = 1, xi = 0.5 (the laws' integrators trim the rest). When fins saturate or
+# stick, one fin combination serves two axes and the larger w_a |b_a| wins: yaw 8.7, pitch 4.35,
+# roll 1.66. Yaw first: heading has no restoring moment, so unmet yaw demand integrates into a
+# heading error that also spoils the vertical plane the paper's controller assumes (measured on
+# the 6-DOF plant with demand limiting: case 8 holds 6.5 mm AVE with w_N = 2, 0.65 m with
+# w_N = 1, and the nominal start's yaw excursion halves). Pitch second: the paper's task, with
+# w_M = 1 keeping eq. (39)'s balance against effort. Roll last: the CG 0.0196 m below the CB
+# restores roll with W z_g = 5.9 N m/rad, so unmet roll demand leaves only a bounded roll;
+# w_K = 2 lets the weak roll column (arm r_cp = 0.086 m against 0.638 m) still deliver most of
+# an unsaturated demand.
+DEFAULT_AXIS_WEIGHTS = (2.0, 1.0, 2.0)
+
+
+class ThreeAxisFinAllocator(_BoxAllocator):
+    """Weighted roll-pitch-yaw fin allocation, a 6-DOF extension of eq. (39) (not in the paper).
+
+    Solves  min_delta  xi |W (u^2 B delta - tau_d)|^2 + w |delta|^2,  |delta_i| <= fin_max,
+    with B = :func:`fin_moment_matrix` (3 x 4, rows K, M, N), W = diag(w_K, w_M, w_N) and
+    w = max(1 - xi, reg), as the box QP  P = 2 (xi u^4 B^T W^2 B + w I),
+    c = -2 xi u^2 B^T W^2 tau_d  on a PIQP DenseSolver set up once and updated every step.
+    With W = diag(0, 1, 0) and Table 1's M row this is exactly :class:`FinAllocator`.
+
+    Stuck fins are equal bounds; the status is checked every solve and a failed or non-finite
+    solve falls back to :meth:`allocate_unconstrained` clipped to the box (never NaN). The result
+    is copied out of solver memory, clipped to the box, and stuck fins are set exactly.
+
+    Parameters
+    ----------
+    geometry : FinGeometry
+        Gives B (k_lift, x_hinge, r_cp, phi, sigma).
+    xi : float
+        Weight of the moment error, in [0, 1].
+    weights : (w_K, w_M, w_N)
+        Per-axis priority weights, >= 0 (:data:`DEFAULT_AXIS_WEIGHTS`).
+    stuck_fins : {fin number 1..4: angle rad}, optional
+    fin_max : float, optional
+        Symmetric fin limit, rad; defaults to ``VehicleParams().fin_max``.
+    reg : float
+        Floor on the effort weight (as in :class:`FinAllocator`).
+    B : array (3, 4), optional
+        Replaces the geometry's matrix (tests: Table 1's M row).
+    demand_limit : float, optional
+        If given, each demand is first clipped to ``demand_limit`` times its attainable range
+        about the stuck fins' moment, u^2 (B_s delta_s +- fin_max sum_free |B_a,i|). Without it a
+        wound-up demand far beyond reach (the paper's pitch law integrates unmet moment through
+        its observer) outweighs every priority weight. None (default): the plain QP above.
+    """
+
+    def __init__(
+        self,
+        geometry: FinGeometry = FinGeometry(),
+        xi: float = 0.5,
+        weights=DEFAULT_AXIS_WEIGHTS,
+        stuck_fins: Mapping[int, float] | None = None,
+        fin_max: float | None = None,
+        reg: float = 1e-3,
+        B: np.ndarray | None = None,
+        demand_limit: float | None = None,
+    ):
+        if demand_limit is not None and not (math.isfinite(demand_limit) and demand_limit > 0.0):
+            raise ValueError(f"demand_limit must be None or positive and finite, got {demand_limit!r}")
+        self.demand_limit = None if demand_limit is None else float(demand_limit)
+        self._init_box(VehicleParams().fin_max if fin_max is None else float(fin_max), reg)
+        Bm = fin_moment_matrix(geometry) if B is None else np.array(B, dtype=float)
+        if Bm.shape != (3, N_FINS) or not np.all(np.isfinite(Bm)):
+            raise ValueError(f"B must be a finite (3, 4) matrix, got shape {Bm.shape}: {B!r}")
+        self.geometry = geometry
+        self.B = Bm
+        self.B.flags.writeable = False
+        self._tau = np.zeros(3)
+        self.xi = check_xi(xi)
+        self._set_weights(check_axis_weights(weights))
+        self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
+        self._fill((0.0, 1.0, 0.0), 1.0)
+        self._setup_solver()
+
+    # configuration -------------------------------------------------------------------------
+    @property
+    def weights(self) -> tuple[float, float, float]:
+        return self._weights
+
+    def _set_weights(self, w: tuple[float, float, float]) -> None:
+        self._weights = w
+        W2 = np.diag([v * v for v in w])
+        self._BtW2 = self.B.T @ W2  # (4, 3)
+        self._G = np.asfortranarray(self._BtW2 @ self.B)  # B^T W^2 B, (4, 4)
+        self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
+
+    def set_xi(self, xi: float) -> None:
+        """Change xi; ValueError if outside [0, 1]."""
+        self.xi = check_xi(xi)
+        self._set_weights(self._weights)
+
+    def set_weights(self, weights) -> None:
+        """Change the per-axis weights (w_K, w_M, w_N)."""
+        self._set_weights(check_axis_weights(weights))
+
+    def _set_bounds(self, stuck: dict[int, float]) -> None:
+        super()._set_bounds(stuck)
+        # attainable moments per unit u^2: centre (stuck fins) and half-width (free fins), plain floats
+        free = self._upper > self._lower
+        centre = self.B[:, ~free] @ self._lower[~free]
+        half = np.abs(self.B[:, free]).sum(axis=1) * self.fin_max
+        self._reach = tuple((float(c), float(h)) for c, h in zip(centre, half))
+
+    def limit_demand(self, tau_d, u: float) -> tuple[float, float, float]:
+        """tau_d clipped per axis to ``demand_limit`` times the attainable range at u (unchanged if None)."""
+        K, M, N = (float(v) for v in tau_d)
+        c = self.demand_limit
+        if c is None:
+            return K, M, N
+        u2 = u * u
+        out = []
+        for v, (mid, half) in zip((K, M, N), self._reach):
+            lo, hi = u2 * (mid - c * half), u2 * (mid + c * half)
+            out.append(lo if v < lo else (hi if v > hi else v))
+        return out[0], out[1], out[2]
+
+    # solving -------------------------------------------------------------------------------
+    def moments(self, delta: np.ndarray, u: float) -> np.ndarray:
+        """Achieved (K, M, N) = u^2 B delta, N m."""
+        return (u * u) * (self.B @ np.asarray(delta, dtype=float))
+
+    def _fill(self, tau_d, u: float) -> None:
+        u2 = u * u
+        xi = self.xi
+        np.multiply(self._G, 2.0 * xi * u2 * u2, out=self._P)
+        np.add(self._P, self._wI2, out=self._P)
+        t = self._tau
+        t[0], t[1], t[2] = tau_d[0], tau_d[1], tau_d[2]
+        np.dot(self._BtW2, t, out=self._c)
+        np.multiply(self._c, -2.0 * xi * u2, out=self._c)
+
+    def allocate(self, tau_d, u: float) -> tuple[np.ndarray, AllocStatus]:
+        """Fin angles (4,) rad for the desired moments tau_d = (K_d, M_d, N_d) (N m) at surge u (m/s)."""
+        K, M, N = tau_d
+        if not (math.isfinite(K) and math.isfinite(M) and math.isfinite(N) and math.isfinite(u)):
+            raise ValueError(f"tau_d and u must be finite, got tau_d={tau_d!r}, u={u!r}")
+        if self.demand_limit is not None:
+            K, M, N = self.limit_demand((K, M, N), u)
+        self._fill((K, M, N), u)
+        s = self._solver
+        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
+        status = s.solve()
+        self.last_piqp_status = status
+        if status == _SOLVED:
+            x = np.array(s.result.x)  # copy: result.x is a view the next solve overwrites
+            np.minimum(x, self._upper, out=x)
+            np.maximum(x, self._lower, out=x)  # box exact; stuck fins (lower = upper) exact
+            if math.isfinite(x[0] + x[1] + x[2] + x[3]):
+                return x, AllocStatus.SOLVED
+        self.n_fallbacks += 1
+        return np.clip(
+            self.allocate_unconstrained((K, M, N), u), self._lower, self._upper
+        ), AllocStatus.FALLBACK
+
+    def allocate_unconstrained(self, tau_d, u: float, regularised: bool = True) -> np.ndarray:
+        """Closed-form minimiser without the box (regularised least squares); stuck fins held.
+
+        Free fins f: (xi u^4 B_f^T W^2 B_f + w I) d_f = xi u^2 B_f^T W^2 (tau_d - u^2 B_s d_s).
+        ``regularised=False`` uses w = 1 - xi (singular at xi = 1).
+        """
+        tau = np.asarray(tau_d, dtype=float).reshape(3)
+        u2 = u * u
+        w = self.weight_effort if regularised else 1.0 - self.xi
+        free = self._upper > self._lower
+        out = self._lower.copy()  # stuck fins at their angle
+        if not np.any(free):
+            return out
+        W2 = np.array([v * v for v in self._weights])
+        Bf = u2 * self.B[:, free]
+        rhs_tau = tau - u2 * (self.B[:, ~free] @ out[~free])
+        A = self.xi * (Bf.T * W2) @ Bf + w * np.eye(int(free.sum()))
+        out[free] = np.linalg.solve(A, self.xi * (Bf.T * W2) @ rhs_tau)
+        return out
+
+    def allocate_reference(self, tau_d, u: float) -> np.ndarray:
+        """Reference solution of the same box problem by scipy's bounded least squares (BVLS).
+
+        The cost is the squared norm of [sqrt(xi) W (u^2 B d - tau); sqrt(w) d]; only free fins
+        are variables.
+        """
+        tau = np.asarray(tau_d, dtype=float).reshape(3)
+        u2 = u * u
+        free = self._upper > self._lower
+        out = self._lower.copy()
+        if not np.any(free):
+            return out
+        sw = np.sqrt(self.xi) * np.array(self._weights)
+        Bf = u2 * self.B[:, free]
+        rhs = tau - u2 * (self.B[:, ~free] @ out[~free])
+        nf = int(free.sum())
+        A = np.vstack([sw[:, None] * Bf, math.sqrt(self.weight_effort) * np.eye(nf)])
+        b = np.concatenate([sw * rhs, np.zeros(nf)])
+        res = optimize.lsq_linear(
+            A, b, bounds=(self._lower[free], self._upper[free]), method="bvls", tol=1e-14
+        )
+        out[free] = np.clip(res.x, self._lower[free], self._upper[free])
+        return out
+
+    def cost(self, delta: np.ndarray, tau_d, u: float) -> float:
+        """xi |W (u^2 B delta - tau_d)|^2 + (1 - xi) |delta|^2 (no regularisation)."""
+        d = np.asarray(delta, dtype=float)
+        e = np.array(self._weights) * (self.moments(d, u) - np.asarray(tau_d, dtype=float))
+        return self.xi * float(e @ e) + (1.0 - self.xi) * float(d @ d)

@@ -1,0 +1,169 @@
+"""Desired vertical-plane trajectories with analytic derivatives, eqs. (5)-(9).
+
+A trajectory is a point P(t) = (x_d(t), z_d(t)) in the inertial frame (x forward, z down, m).
+Each class gives the point and its first and second time derivatives in closed form; the
+quantities of Section 2.2 follow from them:
+
+    U_d     = sqrt(x_d'^2 + z_d'^2)                        speed of P, m/s
+    v_d     = atan2(-z_d', x_d')                           path angle (paper: arctan(-z_d'/x_d')), rad
+    v_d_dot = (z_d' x_d'' - x_d' z_d'') / U_d^2            rad/s
+    kappa   = v_d_dot / U_d                                curvature, 1/m
+
+``evaluate(t)`` returns all of them as plain floats (the controller's hot path); ``reference(t)``
+returns only (x_d, z_d) for observations.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import NamedTuple
+
+
+class PathPoint(NamedTuple):
+    """The desired point and the Frenet-Serret quantities of eqs. (5)-(9) at one time."""
+
+    x_d: float  # m
+    z_d: float  # m, positive down
+    x_d_dot: float  # m/s
+    z_d_dot: float  # m/s
+    x_d_ddot: float  # m/s^2
+    z_d_ddot: float  # m/s^2
+    U_d: float  # m/s
+    v_d: float  # rad
+    v_d_dot: float  # rad/s
+    kappa: float  # 1/m
+
+
+def path_point(x: float, z: float, xd: float, zd: float, xdd: float, zdd: float) -> PathPoint:
+    """Frenet-Serret quantities (U_d, v_d, v_d_dot, kappa) of a point with its derivatives."""
+    u2 = xd * xd + zd * zd
+    if not u2 > 0.0:
+        raise ValueError(f"trajectory speed U_d must be positive, got x_d' = {xd!r}, z_d' = {zd!r}")
+    U = math.sqrt(u2)
+    vdd = (zd * xdd - xd * zdd) / u2
+    return PathPoint(x, z, xd, zd, xdd, zdd, U, math.atan2(-zd, xd), vdd, vdd / U)
+
+
+class Trajectory(abc.ABC):
+    """Base class: subclasses implement ``derivatives(t)`` -> (x, z, x', z', x'', z'')."""
+
+    @abc.abstractmethod
+    def derivatives(self, t: float) -> tuple[float, float, float, float, float, float]:
+        """Desired position (m), velocity (m/s) and acceleration (m/s^2) at time t."""
+
+    def evaluate(self, t: float) -> PathPoint:
+        """Point, derivatives, U_d, v_d, v_d_dot and kappa at time t, eqs. (5)-(9)."""
+        return path_point(*self.derivatives(t))
+
+    def reference(self, t: float) -> tuple[float, float]:
+        """The desired position (x_d, z_d) at time t, m."""
+        d = self.derivatives(t)
+        return d[0], d[1]
+
+    def position(self, t: float) -> tuple[float, float]:
+        """Alias of :meth:`reference`."""
+        return self.reference(t)
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        """(x_d', z_d') at time t, m/s."""
+        d = self.derivatives(t)
+        return d[2], d[3]
+
+    def acceleration(self, t: float) -> tuple[float, float]:
+        """(x_d'', z_d'') at time t, m/s^2."""
+        d = self.derivatives(t)
+        return d[4], d[5]
+
+
+@dataclasses.dataclass(frozen=True)
+class Sinusoid(Trajectory):
+    """Section 4.2's path: x_d = speed t, z_d = depth + amplitude sin(omega t); defaults as printed."""
+
+    speed: float = 1.0  # m/s
+    depth: float = 10.0  # m
+    amplitude: float = 1.0  # m
+    omega: float = 0.1  # rad/s
+
+    def derivatives(self, t):
+        a, w = self.amplitude, self.omega
+        s, c = math.sin(w * t), math.cos(w * t)
+        return (self.speed * t, self.depth + a * s, self.speed, a * w * c, 0.0, -a * w * w * s)
+
+
+@dataclasses.dataclass(frozen=True)
+class StraightLine(Trajectory):
+    """Constant-velocity line from (x0, z0) at angle gamma below the horizontal (rad), speed U."""
+
+    x0: float = 0.0  # m
+    z0: float = 10.0  # m
+    speed: float = 1.0  # m/s
+    gamma: float = 0.0  # rad, positive = descending (z grows)
+
+    def __post_init__(self):
+        if not self.speed > 0.0:
+            raise ValueError(f"speed must be positive, got {self.speed!r}")
+
+    def derivatives(self, t):
+        vx, vz = self.speed * math.cos(self.gamma), self.speed * math.sin(self.gamma)
+        return (self.x0 + vx * t, self.z0 + vz * t, vx, vz, 0.0, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class DepthChange(Trajectory):
+    """Level flight that changes depth from z0 to z1, smoothly (quintic smoothstep) over [t0, t0+T]."""
+
+    z0: float = 10.0  # m
+    z1: float = 15.0  # m
+    t0: float = 20.0  # s, start of the change
+    duration: float = 40.0  # s
+    speed: float = 1.0  # m/s, horizontal
+
+    def __post_init__(self):
+        if not self.duration > 0.0:
+            raise ValueError(f"duration must be positive, got {self.duration!r}")
+        if not self.speed > 0.0:
+            raise ValueError(f"speed must be positive, got {self.speed!r}")
+
+    def derivatives(self, t):
+        T = self.duration
+        s = (t - self.t0) / T
+        dz = self.z1 - self.z0
+        if s <= 0.0:
+            h, h1, h2 = 0.0, 0.0, 0.0
+        elif s >= 1.0:
+            h, h1, h2 = 1.0, 0.0, 0.0
+        else:
+            # quintic smoothstep 10s^3 - 15s^4 + 6s^5: zero slope and curvature at both ends
+            h = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+            h1 = 30.0 * s * s * (1.0 - s) ** 2 / T
+            h2 = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (T * T)
+        return (self.speed * t, self.z0 + dz * h, self.speed, dz * h1, 0.0, dz * h2)
+
+
+@dataclasses.dataclass(frozen=True)
+class Parametric(Trajectory):
+    """A user-defined trajectory: each of the six callables maps t (s) to a float.
+
+    The derivatives must be analytic (supplied by the user); they are not checked against
+    finite differences at run time.
+    """
+
+    x: Callable[[float], float]
+    z: Callable[[float], float]
+    x_dot: Callable[[float], float]
+    z_dot: Callable[[float], float]
+    x_ddot: Callable[[float], float]
+    z_ddot: Callable[[float], float]
+
+    def derivatives(self, t):
+        return (
+            float(self.x(t)),
+            float(self.z(t)),
+            float(self.x_dot(t)),
+            float(self.z_dot(t)),
+            float(self.x_ddot(t)),
+            float(self.z_ddot(t)),
+        )

@@ -1,0 +1,1 @@
+"""Experiments: episode logs and runs, video, figures and the paper's reproduction."""

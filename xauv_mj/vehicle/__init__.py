@@ -1,0 +1,1 @@
+"""Vehicle dynamics: parameters, frames, the MJCF model and its hydrodynamics, the paper's own ODE."""

@@ -1,0 +1,181 @@
+"""The paper's 3-DOF ODE plant, eqs. (1)-(4), behind dm_control's Physics interface.
+
+``PaperPhysics`` offers the read-outs of the MuJoCo ``AUVPhysics`` (paper frame: x forward, z depth
+positive down, pitch nose-up) so one Task class serves both plants. Fins are ideal: a free fin sits
+at its clipped command at once, a stuck fin at its stuck angle. Each physics step is one RK4 step of
+:class:`xauv_mj.vehicle.paper_model.PaperModel` with the disturbance evaluated inside it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from dm_control.rl import control
+
+from xauv_mj.errors import DivergenceError
+from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
+from xauv_mj.vehicle.paper_model import PaperModel
+from xauv_mj.vehicle.params import VehicleParams
+
+_TIMESTEP = 0.01  # (Seconds) RK4 step; two per 0.02 s control step
+
+
+class PaperPhysics(control.Physics):
+    """The vertical-plane model of eqs. (1)-(4) integrated with RK4, with MuJoCo-like read-outs."""
+
+    def __init__(
+        self,
+        params: VehicleParams = VehicleParams(),
+        *,
+        timestep: float = _TIMESTEP,
+        disturbance: Disturbance = no_disturbance,
+        stuck_fins: Mapping[int, float] | None = None,
+    ):
+        if not (timestep > 0 and math.isfinite(timestep)):
+            raise ValueError(f"timestep must be positive and finite, got {timestep!r}")
+        self.params = params
+        self._timestep = float(timestep)
+        self._disturbance = disturbance
+        self._model = PaperModel(params, disturbance)
+        self._stuck: dict[int, float] = {}
+        self._state = np.zeros(6)
+        self._time = 0.0
+        self._thrust = 0.0
+        self._fin_cmd = [0.0, 0.0, 0.0, 0.0]
+        self._fins = np.zeros(4)
+        self.set_stuck_fins(stuck_fins or {})
+
+    # dm_control Physics API.
+    def time(self) -> float:
+        return self._time
+
+    def timestep(self) -> float:
+        return self._timestep
+
+    def step(self, n_sub_steps: int = 1) -> None:
+        """Advance n RK4 steps with the control held (zero-order hold)."""
+        dt = self._timestep
+        for _ in range(n_sub_steps):
+            self._state = self._model.step_rk4(self._time, self._state, self._thrust, self._fins, dt)
+            self._time += dt
+            s = self._state
+            if not (
+                math.isfinite(s[0])
+                and math.isfinite(s[1])
+                and math.isfinite(s[2])
+                and math.isfinite(s[3])
+                and math.isfinite(s[4])
+                and math.isfinite(s[5])
+            ):
+                raise DivergenceError(f"paper plant diverged at t = {self._time:.3f} s: state {s}")
+
+    def reset(self) -> None:
+        self._state = np.zeros(6)
+        self._time = 0.0
+        self._thrust = 0.0
+        self._fin_cmd = [0.0, 0.0, 0.0, 0.0]
+        self._apply_fins()
+
+    def after_reset(self) -> None:
+        pass
+
+    @contextlib.contextmanager
+    def reset_context(self):
+        self.reset()
+        yield self
+        self.after_reset()
+
+    def check_divergence(self) -> None:
+        if not np.all(np.isfinite(self._state)):
+            raise DivergenceError(f"paper plant state is not finite: {self._state}")
+
+    def get_state(self) -> np.ndarray:
+        """[t, x, z, theta, u, w, q] (a copy)."""
+        return np.concatenate(([self._time], self._state))
+
+    def set_state(self, state: Sequence[float]) -> None:
+        state = np.asarray(state, dtype=float)
+        if state.shape != (7,):
+            raise ValueError(f"state must be [t, x, z, theta, u, w, q], got shape {state.shape}")
+        self._time = float(state[0])
+        self._state = state[1:].copy()
+
+    # Inputs.
+    def set_control(self, thrust: float, fins: Sequence[float]) -> None:
+        """Thrust (N) and fin commands (rad), clipped to Remark 1's limits; stuck fins ignore theirs."""
+        p = self.params
+        self._thrust = min(max(float(thrust), -p.thrust_max), p.thrust_max)
+        self._fin_cmd = [float(f) for f in fins]
+        self._apply_fins()
+
+    def _apply_fins(self) -> None:
+        lim = self.params.fin_max
+        for i in range(4):
+            stuck = self._stuck.get(i + 1)
+            self._fins[i] = stuck if stuck is not None else min(max(self._fin_cmd[i], -lim), lim)
+
+    def set_stuck_fins(self, stuck: Mapping[int, float]) -> None:
+        """Freeze fins {number 1..4: angle rad}; an empty mapping frees them all."""
+        stuck = dict(stuck)
+        for fin, angle in stuck.items():
+            if fin not in (1, 2, 3, 4):
+                raise ValueError(f"fin numbers are 1..4, got {fin!r}")
+            if not (math.isfinite(angle) and abs(angle) <= self.params.fin_max + 1e-12):
+                raise ValueError(f"stuck angle of fin {fin} must be within the fin limit, got {angle!r}")
+        self._stuck = {k: float(v) for k, v in stuck.items()}
+        self._apply_fins()
+
+    def set_disturbance(self, disturbance: Disturbance) -> None:
+        self._disturbance = disturbance
+        self._model = PaperModel(self.params, disturbance)
+
+    def disturbance_now(self) -> tuple[float, float, float]:
+        """The disturbance accelerations (d_u, d_w, d_q) at the current time and state."""
+        s = self._state
+        return tuple(self._disturbance(self._time, s[3], s[4], s[5]))
+
+    # Read-outs in the paper frame.
+    def planar_state(self) -> np.ndarray:
+        """[x, z, theta, u, w, q] (a copy)."""
+        return self._state.copy()
+
+    def set_planar_state(self, state: Sequence[float]) -> None:
+        state = np.asarray(state, dtype=float)
+        if state.shape != (6,) or not np.all(np.isfinite(state)):
+            raise ValueError(f"planar state must be 6 finite numbers [x, z, theta, u, w, q], got {state!r}")
+        self._state = state.copy()
+
+    def position(self) -> np.ndarray:
+        """(x, y, z) with z the depth; y = 0 in the vertical plane."""
+        s = self._state
+        return np.array([s[0], 0.0, s[1]])
+
+    def position_tuple(self) -> tuple[float, float, float]:
+        """:meth:`position` as a tuple of floats."""
+        s = self._state
+        return float(s[0]), 0.0, float(s[1])
+
+    def depth(self) -> float:
+        return float(self._state[1])
+
+    def attitude(self) -> np.ndarray:
+        """(roll, pitch, yaw); only pitch moves in the vertical plane."""
+        return np.array([0.0, self._state[2], 0.0])
+
+    def pitch(self) -> float:
+        return float(self._state[2])
+
+    def pitch_rate(self) -> float:
+        return float(self._state[5])
+
+    def body_velocity(self) -> np.ndarray:
+        """(u, v, w, p, q, r) with the out-of-plane components zero."""
+        s = self._state
+        return np.array([s[3], 0.0, s[4], 0.0, s[5], 0.0])
+
+    def fin_angles(self) -> np.ndarray:
+        """The four fin angles (rad), fins 1..4."""
+        return self._fins.copy()
