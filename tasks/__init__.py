@@ -1,14 +1,15 @@
 """A dm_control-style suite for the X-rudder AUV: the paper's scenarios on three plants.
 
-Domains (plants):
+Plants:
 
-- ``planar``: MuJoCo, the paper's 3 DOF (surge, heave, pitch);
-- ``free``: MuJoCo, 6 DOF; observations add lateral deviation, heading and roll;
-- ``paper``: the paper's own ODE, eqs. (1)-(4), with the planar specs and observations.
+- ``mujoco``: MuJoCo, the paper's 3 DOF (surge, heave, pitch), the MJCF's planar variant;
+- ``mujoco-6dof``: MuJoCo, 6 DOF (the free variant); observations add lateral deviation, heading and roll;
+- ``paper``: the paper's own ODE, eqs. (1)-(4), with the ``mujoco`` plant's specs and observations.
 
-Every domain has the same tasks: ``nominal`` (Section 4.2), ``case1``-``case3`` (disturbances,
-Section 4.3), ``case4``-``case8`` and ``case8_xi1`` (stuck fins, Table 2), ``stuck_sweep``
-(Fig. 18, ``task_kwargs={'angle_deg': a}``) and ``random_start`` (seeded random start).
+A plant plays the role of a dm_control domain. Every plant has the same tasks: ``nominal``
+(Section 4.2), ``case1``-``case3`` (disturbances, Section 4.3), ``case4``-``case8`` and
+``case8_xi1`` (stuck fins, Table 2), ``stuck_sweep`` (Fig. 18, ``task_kwargs={'angle_deg': a}``)
+and ``random_start`` (seeded random start).
 
 >>> env = load("paper", "nominal", task_kwargs={"time_limit": 1.0})
 >>> sorted(env.observation_spec())[:3]
@@ -19,53 +20,52 @@ from __future__ import annotations
 
 import inspect
 
-from xauv_mj.tasks import free, paper, planar
+from xauv_mj.tasks import mujoco, mujoco_6dof, paper
 from xauv_mj.tasks.scenarios import SCENARIOS, SWEEP_ANGLES_DEG, Scenario
 
-_DOMAINS = {"planar": planar, "free": free, "paper": paper}
-
-# Plant names of the CLI and the runner -> domains.
-PLANTS = {"mujoco": "planar", "mujoco-6dof": "free", "paper": "paper"}
+_PLANT_MODULES = {"mujoco": mujoco, "mujoco-6dof": mujoco_6dof, "paper": paper}
+PLANTS = tuple(_PLANT_MODULES)  # the one list of plant names: suite, runner, CLI and reproduction
 
 
 def _get_tasks(tag: str | None) -> tuple[tuple[str, str], ...]:
     out = []
-    for domain_name in sorted(_DOMAINS):
-        suite = _DOMAINS[domain_name].SUITE
-        names = suite.keys() if tag is None else suite.tagged(tag).keys()
-        out.extend((domain_name, name) for name in names)
+    for plant, module in _PLANT_MODULES.items():
+        names = module.SUITE.keys() if tag is None else module.SUITE.tagged(tag).keys()
+        out.extend((plant, name) for name in names)
     return tuple(out)
 
 
 ALL_TASKS = _get_tasks(None)
 PAPER_TASKS = _get_tasks("paper")
-TASK_NAMES = tuple(planar.SUITE.keys())
-TAGS = tuple(sorted({tag for d in _DOMAINS.values() for tag in d.SUITE.tags()}))
+TASK_NAMES = tuple(mujoco.SUITE.keys())
+TAGS = tuple(sorted({tag for m in _PLANT_MODULES.values() for tag in m.SUITE.tags()}))
 
 
-def domain_for_plant(plant: str) -> str:
-    """The domain that hosts ``plant`` ('mujoco', 'mujoco-6dof' or 'paper')."""
-    try:
-        return PLANTS[plant]
-    except KeyError:
-        raise ValueError(f"Plant {plant!r} does not exist; expected one of {sorted(PLANTS)}.") from None
+def check_plant(plant: str) -> str:
+    """``plant`` if it is one of :data:`PLANTS`, else ValueError naming it."""
+    if plant not in _PLANT_MODULES:
+        raise ValueError(f"Plant {plant!r} does not exist; expected one of {list(PLANTS)}.")
+    return plant
+
+
+def plant_module(plant: str):
+    """The module of ``plant``: its ``SUITE`` and ``make_physics(scenario)``."""
+    return _PLANT_MODULES[check_plant(plant)]
 
 
 def describe(task_name: str) -> str:
     """One line saying what ``task_name`` is."""
-    if task_name not in planar.SUITE:
+    if task_name not in mujoco.SUITE:
         raise ValueError(f"Task {task_name!r} does not exist; expected one of {list(TASK_NAMES)}.")
-    return (planar.SUITE[task_name].__doc__ or "").strip().splitlines()[0]
+    return (mujoco.SUITE[task_name].__doc__ or "").strip().splitlines()[0]
 
 
-def load(
-    domain_name: str, task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None
-):
-    """The environment of ``task_name`` in ``domain_name``.
+def load(plant: str, task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None):
+    """The environment of ``task_name`` on ``plant``.
 
     Parameters
     ----------
-    domain_name : 'planar', 'free' or 'paper'.
+    plant : 'mujoco', 'mujoco-6dof' or 'paper'.
     task_name : a name of :data:`TASK_NAMES`.
     task_kwargs : passed to the task factory, e.g. ``{'random': seed, 'time_limit': 10.0,
         'observe_velocities': True}`` or ``{'angle_deg': -20.0}`` for ``stuck_sweep``.
@@ -74,14 +74,12 @@ def load(
     Raises
     ------
     ValueError
-        naming an unknown domain, task or task keyword.
+        naming an unknown plant, task or task keyword.
     """
-    if domain_name not in _DOMAINS:
-        raise ValueError(f"Domain {domain_name!r} does not exist; expected one of {sorted(_DOMAINS)}.")
-    suite = _DOMAINS[domain_name].SUITE
+    suite = plant_module(plant).SUITE
     if task_name not in suite:
         raise ValueError(
-            f"Level {task_name!r} does not exist in domain {domain_name!r}; expected one of {list(suite)}."
+            f"Task {task_name!r} does not exist on plant {plant!r}; expected one of {list(suite)}."
         )
     factory = suite[task_name]
     task_kwargs = dict(task_kwargs or {})
@@ -104,6 +102,7 @@ __all__ = [
     "TAGS",
     "TASK_NAMES",
     "describe",
-    "domain_for_plant",
+    "check_plant",
+    "plant_module",
     "load",
 ]

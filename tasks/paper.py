@@ -1,4 +1,4 @@
-"""Domain 'paper': the paper's 3-DOF ODE, eqs. (1)-(4), with the planar domain's specs and observations."""
+"""Plant 'paper': the paper's 3-DOF ODE, eqs. (1)-(4), with the mujoco plant's specs and observations."""
 
 from __future__ import annotations
 

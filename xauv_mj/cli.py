@@ -105,14 +105,14 @@ def _cmd_list(args) -> int:
     if args.tag is not None:
         if args.tag not in tasks.TAGS:
             raise UsageError(f"unknown tag {args.tag!r}; expected one of {list(tasks.TAGS)}")
-        tagged = tasks.planar.SUITE.tagged(args.tag)
+        tagged = tasks.mujoco.SUITE.tagged(args.tag)
         names = [n for n in names if n in tagged]
     width = max(len(n) for n in names)
     print(f"{'task':<{width}}  description")
     for n in names:
         print(f"{n:<{width}}  {tasks.describe(n)}")
     print()
-    print("plants:      " + ", ".join(f"{p} ({tasks.PLANTS[p]} domain)" for p in _PLANTS))
+    print("plants:      " + ", ".join(tasks.PLANTS))
     print("controllers: " + ", ".join(_CONTROLLERS))
     print(f"stuck_sweep angles (deg): {', '.join(f'{a:g}' for a in tasks.SWEEP_ANGLES_DEG)}")
     return EXIT_OK

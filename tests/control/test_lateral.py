@@ -99,7 +99,7 @@ def test_yaw_loop_follows_the_design_model():
 
 
 def test_policy_modes_and_what_the_hold_reads():
-    env = tasks.load("free", "nominal", task_kwargs=dict(time_limit=1.0, observe_velocities=True))
+    env = tasks.load("mujoco-6dof", "nominal", task_kwargs=dict(time_limit=1.0, observe_velocities=True))
     policy = ControllerPolicy.for_environment(env)
     assert policy.lateral == "hold" and policy.allocator3 is not None
     ts = env.reset()
@@ -111,7 +111,7 @@ def test_policy_modes_and_what_the_hold_reads():
         ts = env.step(action)
     d = policy.diagnostics()
     assert {"psi_d", "K_d", "N_d", "tau_qd"} <= set(d)
-    planar = tasks.load("planar", "nominal", task_kwargs=dict(time_limit=1.0))
+    planar = tasks.load("mujoco", "nominal", task_kwargs=dict(time_limit=1.0))
     assert ControllerPolicy.for_environment(planar).lateral == "none"
     with pytest.raises(ValueError, match="free"):
         ControllerPolicy.for_environment(planar, lateral="hold")

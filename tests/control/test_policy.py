@@ -17,9 +17,9 @@ _DEG = math.pi / 180.0
 _ALLOWED = {"time", "position", "pitch", "pitch_rate", "fin_angles"}
 
 
-def _env(task="nominal", domain="paper", **kw):
+def _env(task="nominal", plant="paper", **kw):
     kw.setdefault("time_limit", 1.0)
-    return tasks.load(domain, task, task_kwargs=kw)
+    return tasks.load(plant, task, task_kwargs=kw)
 
 
 @pytest.mark.parametrize("controller", ["proposed", "pid", "smc"])

@@ -19,9 +19,9 @@ _DEG = math.pi / 180.0
 _VELOCITY_KEYS = {"velocity", "u", "w", "v", "linear_velocity", "body_velocity"}
 
 
-def _load(domain, task, **kwargs):
+def _load(plant, task, **kwargs):
     kwargs.setdefault("time_limit", _SHORT)
-    return tasks.load(domain, task, task_kwargs=kwargs)
+    return tasks.load(plant, task, task_kwargs=kwargs)
 
 
 def _rollout(env, actions):
@@ -39,9 +39,9 @@ def _assert_conforms(value, spec):
     spec.validate(value)  # raises on wrong shape or dtype
 
 
-@pytest.mark.parametrize("domain,task", tasks.ALL_TASKS)
-def test_every_task_steps_within_its_specs(domain, task):
-    env = _load(domain, task)
+@pytest.mark.parametrize("plant,task", tasks.ALL_TASKS)
+def test_every_task_steps_within_its_specs(plant, task):
+    env = _load(plant, task)
     obs_spec = env.observation_spec()
     act_spec = env.action_spec()
     assert act_spec.shape == (5,)
@@ -65,13 +65,15 @@ def test_every_task_steps_within_its_specs(domain, task):
         assert not np.shares_memory(a[name], b[name]), name
 
 
-@pytest.mark.parametrize("domain", ["paper", "planar", "free"])
-def test_observation_layout_per_domain(domain):
-    env = _load(domain, "nominal")
+@pytest.mark.parametrize("plant", ["paper", "mujoco", "mujoco-6dof"])
+def test_observation_layout_per_domain(plant):
+    env = _load(plant, "nominal")
     keys = list(env.observation_spec())
     base = ["time", "position", "pitch", "pitch_rate", "fin_angles", "reference"]
     assert keys[:6] == base
-    assert keys[6:] == (["lateral", "heading", "roll", "roll_rate", "yaw_rate"] if domain == "free" else [])
+    assert keys[6:] == (
+        ["lateral", "heading", "roll", "roll_rate", "yaw_rate"] if plant == "mujoco-6dof" else []
+    )
     ts = env.reset()
     # The paper's start: x = 0, depth 7 m, level; reference at t = 0 is (0, 10 m).
     np.testing.assert_allclose(ts.observation["position"], [0.0, 7.0], atol=1e-9)
@@ -82,14 +84,14 @@ def test_observation_layout_per_domain(domain):
 def test_paper_and_planar_specs_are_identical():
     specs = {
         d: (_load(d, "case2").observation_spec(), _load(d, "case2").action_spec())
-        for d in ("paper", "planar")
+        for d in ("paper", "mujoco")
     }
-    assert specs["paper"][0] == specs["planar"][0]
-    assert specs["paper"][1] == specs["planar"][1]
+    assert specs["paper"][0] == specs["mujoco"][0]
+    assert specs["paper"][1] == specs["mujoco"][1]
 
 
 def test_action_spec_is_the_mujoco_ctrlrange():
-    env = _load("planar", "nominal")
+    env = _load("mujoco", "nominal")
     spec = env.action_spec()
     ctrl = env.physics.model.actuator_ctrlrange
     np.testing.assert_allclose(spec.minimum, ctrl[:, 0], atol=1e-9)
@@ -98,25 +100,25 @@ def test_action_spec_is_the_mujoco_ctrlrange():
     np.testing.assert_allclose(spec.maximum, [p.thrust_max] + [p.fin_max] * 4, atol=1e-12)
 
 
-@pytest.mark.parametrize("domain", ["paper", "planar", "free"])
-def test_velocity_flag_adds_true_body_velocities(domain):
-    env = _load(domain, "nominal", observe_velocities=True)
+@pytest.mark.parametrize("plant", ["paper", "mujoco", "mujoco-6dof"])
+def test_velocity_flag_adds_true_body_velocities(plant):
+    env = _load(plant, "nominal", observe_velocities=True)
     ts = env.reset()
     v = ts.observation["velocity"]
     # The paper's start: u = 0.1 m/s, w = 0 (and v = 0 on the free plant).
-    expected = [0.1, 0.0, 0.0] if domain == "free" else [0.1, 0.0]
+    expected = [0.1, 0.0, 0.0] if plant == "mujoco-6dof" else [0.1, 0.0]
     np.testing.assert_allclose(v, expected, atol=1e-9)
     ts = env.step(np.zeros(5))
     bv = env.physics.body_velocity()
     np.testing.assert_allclose(
-        ts.observation["velocity"], [bv[0], bv[1], bv[2]] if domain == "free" else [bv[0], bv[2]]
+        ts.observation["velocity"], [bv[0], bv[1], bv[2]] if plant == "mujoco-6dof" else [bv[0], bv[2]]
     )
 
 
-@pytest.mark.parametrize("domain", ["paper", "planar", "free"])
-def test_same_seed_same_observations_and_seeds_matter_for_random_start(domain):
+@pytest.mark.parametrize("plant", ["paper", "mujoco", "mujoco-6dof"])
+def test_same_seed_same_observations_and_seeds_matter_for_random_start(plant):
     def observations(seed):
-        env = _load(domain, "random_start", random=seed)
+        env = _load(plant, "random_start", random=seed)
         steps = _rollout(env, [np.array([2.0, 0.1, -0.1, 0.1, -0.1])] * 5)
         return np.concatenate(
             [np.concatenate([np.ravel(v) for v in ts.observation.values()]) for ts in steps]
@@ -127,9 +129,9 @@ def test_same_seed_same_observations_and_seeds_matter_for_random_start(domain):
     assert not np.allclose(a, c)
 
 
-@pytest.mark.parametrize("domain", ["paper", "planar", "free"])
-def test_stuck_fin_ignores_its_command(domain):
-    env = _load(domain, "case6", time_limit=1.0)  # fin 1 stuck at 20 deg
+@pytest.mark.parametrize("plant", ["paper", "mujoco", "mujoco-6dof"])
+def test_stuck_fin_ignores_its_command(plant):
+    env = _load(plant, "case6", time_limit=1.0)  # fin 1 stuck at 20 deg
     steps = _rollout(env, [np.array([3.0, -0.5, 0.2, -0.2, 0.2])] * 100)
     fins = np.array([ts.observation["fin_angles"] for ts in steps])
     # The stuck fin stays at 20 deg however hard it is driven the other way; the servo of a MuJoCo
@@ -153,9 +155,9 @@ def test_paper_domain_is_the_paper_model_with_disturbance_each_step():
     np.testing.assert_allclose(got, ref.states[::2, :2], atol=1e-12)
 
 
-@pytest.mark.parametrize("domain", ["planar", "free"])
-def test_mujoco_disturbance_is_applied_in_every_physics_step(domain):
-    env = _load(domain, "case1", time_limit=1.0)
+@pytest.mark.parametrize("plant", ["mujoco", "mujoco-6dof"])
+def test_mujoco_disturbance_is_applied_in_every_physics_step(plant):
+    env = _load(plant, "case1", time_limit=1.0)
     env.reset()
     phys = env.physics
     d = disturbance_case(1)
@@ -165,8 +167,8 @@ def test_mujoco_disturbance_is_applied_in_every_physics_step(domain):
         u, _, w, _, q, _ = phys.body_velocity()
         # Case 1 depends on time only, evaluated at the start of each physics step: exact.
         assert phys.disturbance_now() == pytest.approx(d(t0, u, w, q), abs=1e-15)
-    a = _rollout(_load(domain, "nominal", time_limit=2.0), [np.zeros(5)] * 100)
-    b = _rollout(_load(domain, "case1", time_limit=2.0), [np.zeros(5)] * 100)
+    a = _rollout(_load(plant, "nominal", time_limit=2.0), [np.zeros(5)] * 100)
+    b = _rollout(_load(plant, "case1", time_limit=2.0), [np.zeros(5)] * 100)
     # d_u = 0.01 (sin 0.1 t + 1) alone would move x by 0.0201 m in 2 s; d_q's pitching adds about 10 %.
     dx = b[-1].observation["position"][0] - a[-1].observation["position"][0]
     assert dx == pytest.approx(0.0201, rel=0.2)
@@ -194,7 +196,7 @@ def test_load_names_unknown_domains_tasks_and_keywords():
     with pytest.raises(ValueError, match="colour"):
         tasks.load("paper", "nominal", task_kwargs={"colour": "red"})
     with pytest.raises(ValueError, match="mars"):
-        tasks.domain_for_plant("mars")
+        tasks.check_plant("mars")
 
 
 def test_registry_holds_the_paper_scenarios_on_every_domain():
@@ -212,8 +214,8 @@ def test_registry_holds_the_paper_scenarios_on_every_domain():
         "stuck_sweep",
         "random_start",
     }
-    for domain in ("planar", "free", "paper"):
-        assert {n for d, n in tasks.ALL_TASKS if d == domain} == expected
+    for plant in ("mujoco", "mujoco-6dof", "paper"):
+        assert {n for d, n in tasks.ALL_TASKS if d == plant} == expected
     assert {n for d, n in tasks.PAPER_TASKS if d == "paper"} == expected - {"random_start"}
     # Table 2 and Section 4.3 as data.
     sc = tasks.SCENARIOS
@@ -262,18 +264,18 @@ class PlanarEnvironmentConformance(test_utils.EnvironmentTestMixin, unittest.Tes
     """dm_env's own API conformance test on the planar MuJoCo plant."""
 
     def make_object_under_test(self):
-        return _load("planar", "case5", time_limit=1.0)
+        return _load("mujoco", "case5", time_limit=1.0)
 
 
 class FreeEnvironmentConformance(test_utils.EnvironmentTestMixin, unittest.TestCase):
     """dm_env's own API conformance test on the 6-DOF MuJoCo plant."""
 
     def make_object_under_test(self):
-        return _load("free", "case8", time_limit=1.0)
+        return _load("mujoco-6dof", "case8", time_limit=1.0)
 
 
 def test_free_tasks_show_horizontal_plane_motion():
-    env = _load("free", "nominal", time_limit=2.0)
+    env = _load("mujoco-6dof", "nominal", time_limit=2.0)
     # All four fins at +10 deg: Table 1's fin signs (- + - +) cancel in heave and pitch, so what the
     # fins do is out of the vertical plane.
     steps = _rollout(env, [np.array([4.0, 0.17, 0.17, 0.17, 0.17])] * 100)

@@ -410,9 +410,9 @@ class _Puppet:
     """A MuJoCo planar model posed from a non-MuJoCo plant's state, so the paper plant can be filmed."""
 
     def __init__(self, scenario):
-        from xauv_mj.tasks import planar
+        from xauv_mj.tasks import mujoco
 
-        self.physics = planar.make_physics(scenario)
+        self.physics = mujoco.make_physics(scenario)
         self._fin_qpos = []
         for i in range(1, 5):
             try:

@@ -837,16 +837,13 @@ _HORIZONTAL = ("y", "roll", "yaw")  # logged only by the 6-DOF plant; zero by co
 
 def episode(run: Run) -> dict[str, np.ndarray]:
     """Run one episode of ``run`` through the task suite and return its log as plain arrays."""
-    import importlib
-
     from xauv_mj import tasks
     from xauv_mj.control.policy import ControllerPolicy
     from xauv_mj.experiments.runner import run_episode
     from xauv_mj.tasks.common import make_environment
 
-    domain = tasks.domain_for_plant(run.plant)
-    module = importlib.import_module(f"xauv_mj.tasks.{domain}")
-    env = make_environment(run.scenario, module.make_physics, free=domain == "free", random=0)
+    module = tasks.plant_module(run.plant)
+    env = make_environment(run.scenario, module.make_physics, free=run.plant == "mujoco-6dof", random=0)
     kwargs = {} if run.lateral is None else {"lateral": run.lateral}
     policy = ControllerPolicy.for_environment(env, run.controller, **kwargs)
     log = dict(run_episode(env, policy))

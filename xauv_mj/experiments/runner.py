@@ -406,7 +406,7 @@ def make_environment(
     """The environment of ``task`` on ``plant``; ValueError naming an unknown task or plant."""
     from xauv_mj import tasks
 
-    domain = tasks.domain_for_plant(plant)
+    tasks.check_plant(plant)
     kwargs = dict(task_kwargs or {})
     kwargs.setdefault("random", seed)
     if time_limit is not None:
@@ -415,7 +415,7 @@ def make_environment(
         kwargs["time_limit"] = float(time_limit)
     if task not in tasks.TASK_NAMES:
         raise ValueError(f"unknown task {task!r}; expected one of {list(tasks.TASK_NAMES)}")
-    return tasks.load(domain, task, task_kwargs=kwargs, environment_kwargs=dict(environment_kwargs or {}))
+    return tasks.load(plant, task, task_kwargs=kwargs, environment_kwargs=dict(environment_kwargs or {}))
 
 
 def run(

@@ -1,10 +1,10 @@
-"""Domain 'free': the vehicle on MuJoCo with all 6 DOF; lateral deviation, heading and roll observed."""
+"""Plant 'mujoco-6dof': the vehicle on MuJoCo with all 6 DOF; lateral deviation, heading and roll observed."""
 
 from __future__ import annotations
 
 from dm_control.utils import containers
 
-from xauv_mj.tasks import planar
+from xauv_mj.tasks import mujoco
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
 
@@ -14,7 +14,7 @@ CONFIG = "free"
 
 def make_physics(scenario: Scenario):
     """6-DOF MuJoCo physics for ``scenario``."""
-    return planar.make_physics(scenario, config=CONFIG)
+    return mujoco.make_physics(scenario, config=CONFIG)
 
 
 register_tasks(SUITE, make_physics, free=True)

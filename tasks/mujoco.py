@@ -1,4 +1,4 @@
-"""Domain 'planar': the vehicle on MuJoCo with the paper's 3 DOF (surge, heave, pitch)."""
+"""Plant 'mujoco': the vehicle on MuJoCo with the paper's 3 DOF (surge, heave, pitch)."""
 
 from __future__ import annotations
 
