@@ -1,0 +1,69 @@
+"""Behaviour is pinned: the logs of four paper scenarios on three plants against stored numbers.
+
+``reference_numbers.json`` holds, for nominal, case2, case5 and case8 on every plant, the
+steady-state AVE, MAX and STDEV of each controller and, for the proposed controller, every logged
+column at t = 10, 50, 100 and 150 s with the column's RMS over the run. They were recorded from
+the code before the restructure of the package (commit 7f97afc); a change that is meant to keep
+behaviour must keep these numbers.
+
+Tolerances:
+- proposed controller, every column: 1e-9 relative to the larger of the sample and the column's
+  RMS (a column that crosses zero has no relative scale of its own). Reordered floating-point sums
+  differ by an ulp; the closed loop contracts, so such differences stay far below 1e-9 over 150 s.
+- PID and SMC: their statistics within 0.1 %. SMC's sign function switches on differences of an
+  ulp, so its samples may part while its statistics may not.
+"""
+
+import json
+import math
+import pathlib
+
+import pytest
+
+from xauv_mj.experiments import runner
+
+_REFERENCE = json.loads((pathlib.Path(__file__).parent / "reference_numbers.json").read_text())
+_SAMPLE_TIMES = (10.0, 50.0, 100.0, 150.0)  # s, the times of the stored samples
+_TASKS = ("nominal", "case2", "case5", "case8")
+_PLANTS = ("mujoco", "mujoco-6dof", "paper")
+
+
+def _columns(log) -> dict:
+    out = {}
+    for name, values in log.items():
+        if getattr(values, "ndim", 1) == 2:
+            out.update({f"{name}_{j}": values[:, j] for j in range(values.shape[1])})
+        else:
+            out[name] = values
+    return out
+
+
+@pytest.mark.parametrize("plant", _PLANTS)
+@pytest.mark.parametrize("task", _TASKS)
+def test_proposed_controller_logs_are_unchanged(task, plant):
+    ref = _REFERENCE[f"{task}/proposed/{plant}"]
+    log = runner.run(task, "proposed", plant).log
+    assert log.n_steps == ref["n_steps"]
+    columns = _columns(log)
+    missing = sorted(set(ref["samples"]) - set(columns))
+    assert not missing, f"columns no longer logged: {missing}"
+    t = columns["t"]
+    rows = [int(round(ts / (t[1] - t[0]))) for ts in _SAMPLE_TIMES]
+    bad = []
+    for name, expected in ref["samples"].items():
+        scale = ref["rms"][name]
+        for row, want in zip(rows, expected):
+            got = float(columns[name][row])
+            if not abs(got - want) <= 1e-9 * max(abs(want), scale) + 1e-300:
+                bad.append(f"{name}[t={t[row]:g}]: {got!r} != {want!r}")
+    assert not bad, "\n".join(bad[:20])
+
+
+@pytest.mark.parametrize("plant", _PLANTS)
+@pytest.mark.parametrize("task", _TASKS)
+@pytest.mark.parametrize("controller", ["pid", "smc"])
+def test_baseline_statistics_are_unchanged(controller, task, plant):
+    ref = _REFERENCE[f"{task}/{controller}/{plant}"]
+    stats = runner.run(task, controller, plant).statistics
+    for key in ("AVE", "MAX", "STDEV"):
+        assert math.isclose(stats[key], ref[key], rel_tol=1e-3), (key, stats[key], ref[key])
