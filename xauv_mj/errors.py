@@ -1,11 +1,14 @@
-"""Typed errors and the input checks shared by every stage."""
+"""Typed errors and the input checks shared by every stage (the one definition of each)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 from dm_control.rl.control import PhysicsError
+
+N_FINS = 4  # fins are numbered 1..4 at every interface (Table 2)
 
 
 class DivergenceError(PhysicsError):
@@ -20,3 +23,43 @@ def check_finite(name: str, value) -> None:
         ok = bool(np.all(np.isfinite(np.asarray(value, dtype=float))))
     if not ok:
         raise ValueError(f"{name} must be finite, got {value!r}")
+
+
+def check_fin_number(fin) -> int:
+    """``fin`` as an int if it is a whole number 1..4 (not a bool, not 1.5); else ValueError naming it."""
+    if isinstance(fin, bool) or not isinstance(fin, (int, np.integer)) or not 1 <= int(fin) <= N_FINS:
+        raise ValueError(f"fin number must be an integer 1..{N_FINS}, got {fin!r}")
+    return int(fin)
+
+
+def check_stuck_fins(
+    stuck_fins: Mapping[int, float] | Iterable[tuple[int, float]] | None, fin_max: float
+) -> dict[int, float]:
+    """Validated stuck fins {fin number 1..4: angle rad}, from a mapping or (fin, angle) pairs.
+
+    ValueError names a fin that is not 1..4, a fin given twice, or an angle that is not a finite
+    number within +-``fin_max`` (rad). Angles within 1e-12 rad beyond the limit (rounding of a
+    conversion from degrees) are put on it.
+    """
+    if stuck_fins is None:
+        return {}
+    pairs = stuck_fins.items() if isinstance(stuck_fins, Mapping) else stuck_fins
+    out: dict[int, float] = {}
+    try:
+        items = [(fin, angle) for fin, angle in pairs]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"stuck fins must map fin number 1..4 to an angle in rad, got {stuck_fins!r}"
+        ) from None
+    for fin, angle in items:
+        k = check_fin_number(fin)
+        if k in out:
+            raise ValueError(f"fin {k} is stuck twice in {stuck_fins!r}")
+        try:
+            a = float(angle)
+        except (TypeError, ValueError):
+            raise ValueError(f"stuck angle of fin {k} must be a number (rad), got {angle!r}") from None
+        if not (math.isfinite(a) and abs(a) <= fin_max + 1e-12):
+            raise ValueError(f"stuck angle of fin {k} is {angle!r} rad, beyond the limit +-{fin_max:.6g} rad")
+        out[k] = min(max(a, -fin_max), fin_max)
+    return out
