@@ -1,0 +1,77 @@
+"""The Gymnasium front end: ids for every plant and task, Gymnasium's own checker, seeding."""
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from xauv_mj import gym as xauv_gym
+from xauv_mj import tasks
+
+
+def test_every_plant_and_task_has_an_id():
+    expected = {f"xauv_mj/{plant}-{task}-v0" for plant, task in tasks.ALL_TASKS}
+    assert set(xauv_gym.ENV_IDS) == expected
+    assert expected <= set(gymnasium.registry)
+    assert len(expected) == len(tasks.PLANTS) * len(tasks.TASK_NAMES)
+
+
+@pytest.mark.parametrize("plant", tasks.PLANTS)
+@pytest.mark.parametrize("flatten", [False, True])
+def test_gymnasium_env_checker_passes_on_every_plant(plant, flatten):
+    env = gymnasium.make(xauv_gym.env_id(plant, "case5"), flatten=flatten, task_kwargs={"time_limit": 2.0})
+    with warnings.catch_warnings():
+        # The checker's advice (normalise the action box, bound the observations) is advice: the
+        # action is in the actuators' units on purpose and positions have no bound.
+        warnings.simplefilter("ignore", UserWarning)
+        check_env(env.unwrapped, skip_render_check=plant == "paper")
+    env.close()
+
+
+def test_the_module_id_form_imports_the_registration():
+    env = gymnasium.make("xauv_mj.gym:xauv_mj/paper-nominal-v0")
+    obs, _ = env.reset(seed=0)
+    # Section 4.2's start: x = 0, depth 7 m, on the reference 10 m deep.
+    np.testing.assert_allclose(obs["position"], [0.0, 7.0])
+    np.testing.assert_allclose(obs["reference"], [0.0, 10.0])
+    env.close()
+
+
+def test_flattened_observation_is_the_dict_in_key_order():
+    env = gymnasium.make(xauv_gym.env_id("mujoco", "nominal"))
+    flat = gymnasium.make(xauv_gym.env_id("mujoco", "nominal"), flatten=True)
+    obs, _ = env.reset(seed=0)
+    vec, _ = flat.reset(seed=0)
+    np.testing.assert_array_equal(vec, np.concatenate([np.ravel(obs[k]) for k in sorted(obs)]))
+    assert flat.observation_space.shape == (11,)  # fins 4, pitch, pitch rate, position 2, reference 2, time
+
+
+def test_same_seed_same_start_and_seeds_differ():
+    env = gymnasium.make(xauv_gym.env_id("paper", "random_start"), flatten=True)
+    a, _ = env.reset(seed=3)
+    b, _ = env.reset(seed=3)
+    c, _ = env.reset(seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_an_episode_is_truncated_at_the_time_limit():
+    env = gymnasium.make(xauv_gym.env_id("mujoco", "nominal"), task_kwargs={"time_limit": 0.2})
+    env.reset(seed=0)
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        _, reward, terminated, truncated, _ = env.step(np.zeros(5))
+        assert 0.0 <= reward <= 1.0
+        steps += 1
+    assert (steps, terminated, truncated) == (10, False, True)  # 0.2 s of 0.02 s control steps
+
+
+def test_bad_arguments_name_the_value():
+    with pytest.raises(ValueError, match="'ocean'"):
+        xauv_gym.make_env("ocean", "nominal")
+    with pytest.raises(ValueError, match="'rgb_array'"):
+        xauv_gym.make_env("paper", "nominal", render_mode="rgb_array")
+    with pytest.raises(ValueError, match="flatten"):
+        xauv_gym.make_env("paper", "nominal", flatten="yes")
