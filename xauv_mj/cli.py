@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
-_PLUGIN_MODULES = ("xauv_mj.experiments.reproduce",)
+_PLUGIN_MODULES = ("xauv_mj.experiments.reproduce", "xauv_mj.experiments.viewer")
 _CONTROLLERS = ("proposed", "pid", "smc")
 _PLANTS = ("mujoco", "mujoco-6dof", "paper")
 _DEFAULT_OUT = "renders"
