@@ -18,12 +18,11 @@ import numpy as np
 
 from xauv_mj.control.allocation import FinAllocator
 from xauv_mj.control.controllers import ControlOptions, Measurement, make_controller
+from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments.closed_loop import run_paper_closed_loop, steady_state_stats
-from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.experiments import runner
+from xauv_mj.tasks.base import CONTROL_TIMESTEP
 from xauv_mj.vehicle.params import VehicleParams
-
-_DEG = np.pi / 180.0
 
 ERRATA_VARIANTS = {
     "default (paper's reading)": {},
@@ -40,24 +39,37 @@ ERRATA_VARIANTS = {
 }
 
 TABLE2 = {
-    "nominal": (0, None, 0.5),
-    "case 1": (1, None, 0.5),
-    "case 2": (2, None, 0.5),
-    "case 3": (3, None, 0.5),
-    "case 4": (0, {1: 0.0}, 0.5),
-    "case 5": (0, {1: 10 * _DEG}, 0.5),
-    "case 6": (0, {1: 20 * _DEG}, 0.5),
-    "case 7": (0, {1: 30 * _DEG}, 0.5),
-    "case 8, xi 0.5": (0, {1: 0.0, 2: 0.0}, 0.5),
-    "case 8, xi 1": (0, {1: 0.0, 2: 0.0}, 1.0),
+    "nominal": "nominal",
+    "case 1": "case1",
+    "case 2": "case2",
+    "case 3": "case3",
+    "case 4": "case4",
+    "case 5": "case5",
+    "case 6": "case6",
+    "case 7": "case7",
+    "case 8, xi 0.5": "case8",
+    "case 8, xi 1": "case8_xi1",
 }
 
 
-def _row(c, log) -> str:
-    s = steady_state_stats(log)
-    e = log.position_error
-    settle = log.t[np.argmax(e < 0.05)] if np.any(e < 0.05) else float("nan")
-    return f"{100 * s.ave:8.3f} {100 * s.max:8.3f} {100 * s.stdev:8.3f} {settle:8.1f}"
+def _row(log) -> str:
+    s = log.statistics()
+    e = log["error"]
+    settle = log["t"][np.argmax(e < 0.05)] if np.any(e < 0.05) else float("nan")
+    return f"{100 * s['AVE']:8.3f} {100 * s['MAX']:8.3f} {100 * s['STDEV']:8.3f} {settle:8.1f}"
+
+
+def _paper_run(task: str = "nominal", controller: str = "proposed", **kwargs):
+    """The log of ``task`` on the paper plant through the runner (keywords of runner.run)."""
+    return runner.run(task, controller, "paper", **kwargs).log
+
+
+def _paper_run_at(control_timestep: float):
+    """The nominal run on the paper plant with another control step (erratum 11)."""
+    env = runner.make_environment(
+        "nominal", "paper", environment_kwargs={"control_timestep": control_timestep}
+    )
+    return runner.run_episode(env, ControllerPolicy.for_environment(env, "proposed"))
 
 
 def errata_table() -> None:
@@ -66,33 +78,23 @@ def errata_table() -> None:
     for name in ("proposed", "smc"):
         print(f"\n{name}: Section 4.2 nominal run under each reading\n{head}")
         for label, opts in ERRATA_VARIANTS.items():
-            c = make_controller(name, options=ControlOptions(**opts))
-            print(f"{label:46s} {_row(c, run_paper_closed_loop(c))}")
-    p = VehicleParams.as_printed()
-    c = make_controller("proposed", params=p)
+            print(f"{label:46s} {_row(_paper_run(controller=name, control_options=ControlOptions(**opts)))}")
+    label = "proposed, E1+E2 as printed (plant + model)"
     try:
-        print(
-            f"{'proposed, E1+E2 as printed (plant + model)':46s} {_row(c, run_paper_closed_loop(c, params=p))}"
-        )
+        print(f"{label:46s} {_row(_paper_run(params=VehicleParams.as_printed()))}")
     except DivergenceError as exc:
-        print(f"{'proposed, E1+E2 as printed (plant + model)':46s} diverged: {exc}")
+        print(f"{label:46s} diverged: {exc}")
     for name in ("proposed", "pid", "smc"):
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
-        for label, (dist, stuck, xi) in TABLE2.items():
-            c = make_controller(name, xi=xi, stuck_fins=stuck)
-            log = run_paper_closed_loop(c, disturbance=disturbance_case(dist), stuck_fins=stuck)
-            print(f"{label:46s} {_row(c, log)}")
+        for label, task in TABLE2.items():
+            print(f"{label:46s} {_row(_paper_run(task, name))}")
     print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
     for label in ("nominal", "case 4", "case 8, xi 0.5", "case 8, xi 1"):
-        dist, stuck, xi = TABLE2[label]
-        c = make_controller(
-            "proposed", xi=xi, stuck_fins=stuck, options=ControlOptions(allocation_units="deg")
-        )
-        print(f"{label:46s} {_row(c, run_paper_closed_loop(c, stuck_fins=stuck))}")
+        log = _paper_run(TABLE2[label], control_options=ControlOptions(allocation_units="deg"))
+        print(f"{label:46s} {_row(log)}")
     print()
     for dt in (0.01, 0.05):
-        c = make_controller("proposed", dt=dt)
-        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(c, run_paper_closed_loop(c, dt=dt))}")
+        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(_paper_run_at(dt))}")
 
 
 def _best_of(fn, repeats: int) -> float:
@@ -111,21 +113,22 @@ def main(argv=None) -> dict:
         return {}
 
     # record measurements and allocation requests from the nominal closed loop
-    ctrl = make_controller("proposed")
-    log = run_paper_closed_loop(ctrl, t_final=0.02 * (args.steps - 1))
-    n = len(log.t)
+    log = _paper_run(time_limit=CONTROL_TIMESTEP * (args.steps - 1))
+    n = log.n_steps
     meas = [
-        Measurement(float(log.t[k]), *log.states[k, :3], log.states[k, 5], log.applied_fins[k])
+        Measurement(
+            float(log["t"][k]), log["x"][k], log["z"][k], log["theta"][k], log["q"][k], log["fins"][k]
+        )
         for k in range(n)
     ]
-    taus = log.diagnostics["tau_qd"]
-    us = log.diagnostics["u_hat"]
+    taus = log["tau_qd"]
+    us = log["u_hat"]
     out = {}
 
     for name in ("proposed", "pid", "smc"):
         c = make_controller(name)
 
-        def replay():
+        def replay(c=c):
             c.reset(meas[0])
             t0 = time.perf_counter()
             for m in meas:
@@ -135,14 +138,16 @@ def main(argv=None) -> dict:
         out[f"step_{name}_us"] = 1e6 * _best_of(replay, args.repeats)
 
     c = make_controller("proposed")
-    states = log.states
 
     def replay_with_measurement():
         c.reset(meas[0])
         t0 = time.perf_counter()
         for k in range(n):
-            s = states[k]
-            c.step(Measurement(float(log.t[k]), s[0], s[1], s[2], s[5], log.applied_fins[k]))
+            c.step(
+                Measurement(
+                    float(log["t"][k]), log["x"][k], log["z"][k], log["theta"][k], log["q"][k], log["fins"][k]
+                )
+            )
         return (time.perf_counter() - t0) / n
 
     out["step_with_measurement_us"] = 1e6 * _best_of(replay_with_measurement, args.repeats)
@@ -189,7 +194,7 @@ def main(argv=None) -> dict:
     )
     out["max_objective_diff"] = dJ
 
-    print(f"control steps replayed: {n} (a {log.t[-1]:.0f} s nominal run), median of {args.repeats}")
+    print(f"control steps replayed: {n} (a {log['t'][-1]:.0f} s nominal run), median of {args.repeats}")
     for name in ("proposed", "pid", "smc"):
         print(
             f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us"

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from xauv_mj import tasks
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments import runner
 
@@ -127,13 +128,13 @@ def main() -> None:
         f"{'plant':<12} {'wall s':>7} {'x real time':>11} {'us/step':>8} {'physics':>8} {'task+env':>8}"
         f" {'log':>5} {'controller':>10} {'AVE cm':>7}"
     )
-    for plant in ("mujoco", "mujoco-6dof", "paper"):
+    for plant in tasks.PLANTS:
         r = closed_loop(plant, seconds)
         print(
             f"{r['plant']:<12} {r['wall_s']:7.3f} {r['rtf']:11.0f} {r['us_per_step']:8.0f} {r['physics_us']:8.0f} "
             f"{r['task_us']:8.0f} {r['log_us']:5.0f} {r['controller_us']:10.0f} {r['AVE_cm']:7.2f}"
         )
-    print("(us per 0.02 s control step; target: mujoco >= 200x real time)")
+    print(f"(us per {tasks.CONTROL_TIMESTEP:g} s control step; target: mujoco >= 200x real time)")
     print()
     for w, h in ((640, 480), (1280, 720)):
         r = rendering(w, h)

@@ -6,7 +6,7 @@ Plants:
 - ``mujoco-6dof``: MuJoCo, 6 DOF (the free variant); observations add lateral deviation, heading and roll;
 - ``paper``: the paper's own ODE, eqs. (1)-(4), with the ``mujoco`` plant's specs and observations.
 
-A plant plays the role of a dm_control domain. Every plant has the same tasks: ``nominal``
+A plant plays the role that a domain has in dm_control's suite. Every plant has the same tasks: ``nominal``
 (Section 4.2), ``case1``-``case3`` (disturbances, Section 4.3), ``case4``-``case8`` and
 ``case8_xi1`` (stuck fins, Table 2), ``stuck_sweep`` (Fig. 18, ``task_kwargs={'angle_deg': a}``)
 and ``random_start`` (seeded random start).
@@ -21,7 +21,8 @@ from __future__ import annotations
 import inspect
 
 from xauv_mj.tasks import mujoco, mujoco_6dof, paper
-from xauv_mj.tasks.scenarios import SCENARIOS, SWEEP_ANGLES_DEG, Scenario
+from xauv_mj.tasks.base import CONTROL_TIMESTEP
+from xauv_mj.tasks.scenarios import SCENARIOS, STEADY_STATE_START, SWEEP_ANGLES_DEG, Scenario
 
 _PLANT_MODULES = {"mujoco": mujoco, "mujoco-6dof": mujoco_6dof, "paper": paper}
 PLANTS = tuple(_PLANT_MODULES)  # the one list of plant names: suite, runner, CLI and reproduction
@@ -94,9 +95,11 @@ def load(plant: str, task_name: str, task_kwargs: dict | None = None, environmen
 
 __all__ = [
     "ALL_TASKS",
+    "CONTROL_TIMESTEP",
     "PAPER_TASKS",
     "PLANTS",
     "SCENARIOS",
+    "STEADY_STATE_START",
     "SWEEP_ANGLES_DEG",
     "Scenario",
     "TAGS",

@@ -33,21 +33,19 @@ import math
 from typing import Any
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
+from dm_control.utils import rewards
 from dm_env import specs
 
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
 from xauv_mj.vehicle.params import HullGeometry, VehicleParams
 
-_CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
+CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
 _REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
 _REWARD_MARGIN = HullGeometry().length  # (Meters) reward falls to 0.1 one hull length further out
-_DEG = math.pi / 180.0
 _REWARD_VALUE_AT_MARGIN = 0.1
-# rewards.tolerance's gaussian scale, computed as it does; get_reward evaluates its formula with floats.
-_GAUSSIAN_SCALE = float(np.sqrt(-2 * np.log(_REWARD_VALUE_AT_MARGIN)))
+_DEG = math.pi / 180.0
 
 ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
@@ -81,15 +79,12 @@ class TrackingTask(control.Task):
         self.trajectory = trajectory if trajectory is not None else default_trajectory()
         self.params = params
         self._disturbance = disturbance_case(scenario.disturbance_case)
-        lo = [-params.thrust_max] + [-params.fin_max] * 4
-        hi = [params.thrust_max] + [params.fin_max] * 4
-        self._lo, self._hi = lo, hi
+        self._lo = np.array([-params.thrust_max] + [-params.fin_max] * 4)
+        self._hi = np.array([params.thrust_max] + [params.fin_max] * 4)
         self._action_spec = specs.BoundedArray(
-            (5,), np.float64, np.array(lo), np.array(hi), name="\t".join(ACTION_NAMES)
+            (5,), np.float64, self._lo, self._hi, name="\t".join(ACTION_NAMES)
         )
-        self.last_action = [0.0] * 5
-        self._ctrl = None  # MuJoCo's data.ctrl, set per episode
-        self._ref_memo = (math.nan, (math.nan, math.nan))  # (t, reference at t)
+        self.last_action = np.zeros(5)
 
     @property
     def random(self) -> np.random.RandomState:
@@ -112,44 +107,30 @@ class TrackingTask(control.Task):
         physics.set_disturbance(self._disturbance)
         physics.set_stuck_fins(self.scenario.stuck_fin_map)
         physics.set_planar_state(self.initial_state())
-        self.last_action = [0.0] * 5
-        self._ctrl = physics.data.ctrl if isinstance(physics, dm_mujoco.Physics) else None
+        self.last_action = np.zeros(5)
 
     def before_step(self, action, physics) -> None:
         """Check the action by name and shape, clip it to the ctrlrange, send it to the actuators."""
-        if type(action) is np.ndarray and action.dtype == np.float64:
-            a = action
-        else:
-            try:
-                a = np.asarray(action, dtype=float)
-            except (TypeError, ValueError):
-                raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
+        try:
+            a = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
         if a.shape != (5,):
             raise ValueError(
                 f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}"
             )
-        vals = a.tolist()
-        lo, hi = self._lo, self._hi
-        for i in range(5):
-            v = vals[i]
-            if not math.isfinite(v):
-                raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {v!r} in {vals!r}")
-            vals[i] = lo[i] if v < lo[i] else hi[i] if v > hi[i] else v
+        finite = np.isfinite(a)
+        if not finite.all():
+            i = int(np.argmin(finite))
+            raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {a[i]!r} in {a.tolist()!r}")
+        vals = np.clip(a, self._lo, self._hi)
         self.last_action = vals
-        if self._ctrl is not None:
-            self._ctrl[:] = vals  # MuJoCo: checked above, so straight into data.ctrl (the actuator order)
-        else:
-            physics.set_control(vals[0], vals[1:])
+        physics.set_control(vals[0], vals[1:])
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""
-        memo = self._ref_memo
-        if memo[0] == t:  # the reference is a function of t alone; reward and observation share it
-            return memo[1]
         x_d, z_d = self.trajectory.reference(t)
-        ref = (float(x_d), float(z_d))
-        self._ref_memo = (t, ref)
-        return ref
+        return float(x_d), float(z_d)
 
     def _readout(self, physics):
         """(t, (x, y, z), (x_d, z_d)) of the current state."""
@@ -192,10 +173,10 @@ class TrackingTask(control.Task):
 
     def get_reward(self, physics) -> float:
         """``rewards.tolerance`` of the position error: 1 inside _REWARD_BOUND, 0.1 one margin beyond."""
-        e = self.position_error(physics)
-        if e <= _REWARD_BOUND:
-            return 1.0  # tolerance() is exactly 1 in bounds
-        # rewards.tolerance(e, bounds=(0, _REWARD_BOUND), margin=_REWARD_MARGIN, sigmoid="gaussian",
-        # value_at_margin=0.1) for e above the bound (e >= 0 always), with floats: its numpy calls cost ~7 us.
-        d = (e - _REWARD_BOUND) / _REWARD_MARGIN
-        return math.exp(-0.5 * (d * _GAUSSIAN_SCALE) ** 2)
+        return rewards.tolerance(
+            self.position_error(physics),
+            bounds=(0.0, _REWARD_BOUND),
+            margin=_REWARD_MARGIN,
+            sigmoid="gaussian",
+            value_at_margin=_REWARD_VALUE_AT_MARGIN,
+        )

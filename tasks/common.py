@@ -1,6 +1,6 @@
-"""What the three domains share: one factory per paper scenario, registered with TaggedTasks.
+"""What the three plants share: one factory per paper scenario, registered with TaggedTasks.
 
-A domain supplies ``make_physics(scenario) -> Physics`` and a ``free`` flag; :func:`register_tasks`
+A plant module supplies ``make_physics(scenario, params) -> Physics`` and a ``free`` flag; :func:`register_tasks`
 fills its ``SUITE`` with the same task names on every plant, so any scenario runs on any plant.
 """
 
@@ -13,10 +13,11 @@ from dm_control.rl import control
 from dm_control.utils import containers
 
 from xauv_mj.tasks import scenarios
-from xauv_mj.tasks.base import _CONTROL_TIMESTEP, TrackingTask
+from xauv_mj.tasks.base import CONTROL_TIMESTEP, TrackingTask
 from xauv_mj.tasks.scenarios import Scenario
+from xauv_mj.vehicle.params import VehicleParams
 
-PhysicsFactory = Callable[[Scenario], Any]
+PhysicsFactory = Callable[[Scenario, VehicleParams], Any]
 
 # Tags of the named tasks; 'paper' marks those the paper itself ran.
 _TAGS = {
@@ -42,19 +43,33 @@ def make_environment(
     random: Any = None,
     observe_velocities: bool = False,
     trajectory: Any = None,
+    params: VehicleParams | None = None,
     environment_kwargs: dict | None = None,
 ) -> control.Environment:
-    """A control.Environment for ``scenario`` on the physics ``make_physics`` builds."""
+    """A control.Environment for ``scenario`` on the physics ``make_physics`` builds.
+
+    ``params`` (default ``VehicleParams()``) is the reading of the vehicle's coefficients that the
+    plant simulates and the task takes its actuator limits from; ValueError if it is not one.
+    """
+    if params is None:
+        params = VehicleParams()
+    if not isinstance(params, VehicleParams):
+        raise ValueError(f"params must be a VehicleParams, got {params!r}")
     environment_kwargs = dict(environment_kwargs or {})
     if time_limit is None:
         time_limit = environment_kwargs.pop("time_limit", scenario.time_limit)
     else:
         environment_kwargs.pop("time_limit", None)
     scenario = scenario.with_time_limit(time_limit)
-    environment_kwargs.setdefault("control_timestep", _CONTROL_TIMESTEP)
-    physics = make_physics(scenario)
+    environment_kwargs.setdefault("control_timestep", CONTROL_TIMESTEP)
+    physics = make_physics(scenario, params)
     task = TrackingTask(
-        scenario, free=free, observe_velocities=observe_velocities, trajectory=trajectory, random=random
+        scenario,
+        free=free,
+        observe_velocities=observe_velocities,
+        trajectory=trajectory,
+        params=params,
+        random=random,
     )
     return control.Environment(physics, task, time_limit=scenario.time_limit, **environment_kwargs)
 
@@ -64,7 +79,12 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
 
     def factory_for(sc: Scenario):
         def factory(
-            time_limit=None, random=None, observe_velocities=False, trajectory=None, environment_kwargs=None
+            time_limit=None,
+            random=None,
+            observe_velocities=False,
+            trajectory=None,
+            params=None,
+            environment_kwargs=None,
         ):
             return make_environment(
                 sc,
@@ -74,6 +94,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
                 random=random,
                 observe_velocities=observe_velocities,
                 trajectory=trajectory,
+                params=params,
                 environment_kwargs=environment_kwargs,
             )
 
@@ -91,10 +112,16 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
         random=None,
         observe_velocities=False,
         trajectory=None,
+        params=None,
         environment_kwargs=None,
     ):
         return factory_for(scenarios.stuck_sweep(angle_deg, fin))(
-            time_limit, random, observe_velocities, trajectory, environment_kwargs
+            time_limit=time_limit,
+            random=random,
+            observe_velocities=observe_velocities,
+            trajectory=trajectory,
+            params=params,
+            environment_kwargs=environment_kwargs,
         )
 
     stuck_sweep.__doc__ = (

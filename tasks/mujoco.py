@@ -7,19 +7,18 @@ from dm_control.utils import containers
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.physics import load_physics
 
 SUITE = containers.TaggedTasks()
-CONFIG = "planar"
+VARIANT = "planar"  # the MJCF's mechanical variant
 
 
-def make_physics(scenario: Scenario, config: str = CONFIG):
+def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams(), variant: str = VARIANT):
     """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step."""
-    from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
-    from xauv_mj.vehicle.physics import load_physics
-
     return load_physics(
-        config,
-        params=VehicleParams(),
+        variant,
+        params=params,
         lateral=LateralParams(),
         fins=FinGeometry(),
         actuators=ActuatorParams(),

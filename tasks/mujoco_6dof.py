@@ -7,14 +7,15 @@ from dm_control.utils import containers
 from xauv_mj.tasks import mujoco
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
+from xauv_mj.vehicle.params import VehicleParams
 
 SUITE = containers.TaggedTasks()
-CONFIG = "free"
+VARIANT = "free"  # the MJCF's mechanical variant
 
 
-def make_physics(scenario: Scenario):
+def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams()):
     """6-DOF MuJoCo physics for ``scenario``."""
-    return mujoco.make_physics(scenario, config=CONFIG)
+    return mujoco.make_physics(scenario, params, variant=VARIANT)
 
 
 register_tasks(SUITE, make_physics, free=True)

@@ -13,10 +13,10 @@ from xauv_mj.vehicle.params import VehicleParams
 SUITE = containers.TaggedTasks()
 
 
-def make_physics(scenario: Scenario) -> PaperPhysics:
+def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams()) -> PaperPhysics:
     """The paper's plant with the scenario's disturbance and ideal fins (stuck ones frozen)."""
     return PaperPhysics(
-        VehicleParams(),
+        params,
         disturbance=disturbance_case(scenario.disturbance_case),
         stuck_fins=scenario.stuck_fin_map,
     )

@@ -17,7 +17,7 @@ _DEG = math.pi / 180.0
 # Section 4.2: [x, z, theta] = [0 m, 7 m, 0 rad], [u, w, q] = [0.1 m/s, 0 m/s, 0 rad/s].
 PAPER_INITIAL_STATE = (0.0, 7.0, 0.0, 0.1, 0.0, 0.0)
 _TIME_LIMIT = 150.0  # (Seconds) the span of the paper's figures
-_STEADY_STATE_START = 50.0  # (Seconds) start of the window for AVE/MAX/STDEV (Figs. 6 and 12)
+STEADY_STATE_START = 50.0  # (Seconds) start of the window for AVE/MAX/STDEV (Figs. 6 and 12)
 
 # Fig. 18: stuck angles across the whole fin range [-30, 30] deg; the paper does not print its grid.
 SWEEP_ANGLES_DEG = tuple(range(-30, 31, 5))
@@ -34,7 +34,7 @@ class Scenario:
     xi: float = 0.5  # allocation weight of eq. (39)
     initial_state: tuple[float, ...] = PAPER_INITIAL_STATE  # [x, z, theta, u, w, q], paper frame
     time_limit: float = _TIME_LIMIT  # s
-    steady_state_start: float = _STEADY_STATE_START  # s
+    steady_state_start: float = STEADY_STATE_START  # s
     randomize_initial_state: bool = False  # perturb the start with the task's random state
 
     def __post_init__(self):

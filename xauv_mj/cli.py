@@ -11,18 +11,21 @@ from __future__ import annotations
 import argparse
 import importlib
 import io
-import json
 import math
-import os
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
+
+from xauv_mj import tasks
+from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.errors import DivergenceError
+from xauv_mj.experiments import runner
+from xauv_mj.experiments.files import ensure_writable_dir
+from xauv_mj.experiments.render import VideoOptions
+from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
-_PLUGIN_MODULES = ("xauv_mj.experiments.reproduce",)
-_CONTROLLERS = ("proposed", "pid", "smc")
-_PLANTS = ("mujoco", "mujoco-6dof", "paper")
+_PLUGIN_MODULES = ("xauv_mj.experiments.reproduction",)
 _DEFAULT_OUT = "renders"
 
 
@@ -60,6 +63,11 @@ def _pixels(text: str) -> int:
     return v
 
 
+def _add_controller_and_plant(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--controller", default="proposed", help=f"{' | '.join(CONTROLLERS)} (default proposed)")
+    p.add_argument("--plant", default="mujoco", help=f"{' | '.join(tasks.PLANTS)} (default mujoco)")
+
+
 def _add_video_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("video")
     g.add_argument("--width", type=_pixels, default=640, help="frame width in pixels (default 640)")
@@ -78,9 +86,7 @@ def _add_video_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _video_options(args):
-    from xauv_mj.experiments.render import VideoOptions
-
+def _video_options(args) -> VideoOptions:
     return VideoOptions(
         width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera
     )
@@ -99,8 +105,6 @@ def _add_list(sub) -> None:
 
 
 def _cmd_list(args) -> int:
-    from xauv_mj import tasks
-
     names = list(tasks.TASK_NAMES)
     if args.tag is not None:
         if args.tag not in tasks.TAGS:
@@ -113,7 +117,7 @@ def _cmd_list(args) -> int:
         print(f"{n:<{width}}  {tasks.describe(n)}")
     print()
     print("plants:      " + ", ".join(tasks.PLANTS))
-    print("controllers: " + ", ".join(_CONTROLLERS))
+    print("controllers: " + ", ".join(CONTROLLERS))
     print(f"stuck_sweep angles (deg): {', '.join(f'{a:g}' for a in tasks.SWEEP_ANGLES_DEG)}")
     return EXIT_OK
 
@@ -125,8 +129,7 @@ def _cmd_list(args) -> int:
 def _add_run(sub) -> None:
     p = sub.add_parser("run", help="run one task and print its steady-state statistics")
     p.add_argument("task", help="task name (see `xauv list`)")
-    p.add_argument("--controller", default="proposed", help="proposed | pid | smc (default proposed)")
-    p.add_argument("--plant", default="mujoco", help="mujoco | mujoco-6dof | paper (default mujoco)")
+    _add_controller_and_plant(p)
     p.add_argument("--video", action="store_true", help="also render an MP4")
     p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
     p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
@@ -194,12 +197,12 @@ def summary_table(rows: Sequence[dict]) -> str:
     return out.getvalue()
 
 
-def _row(label: str, plant: str, controller: str, res) -> dict:
+def _row(label: str, res) -> dict:
     s = res.statistics
     return {
         "task": label,
-        "plant": plant,
-        "controller": controller,
+        "plant": res.meta["plant"],
+        "controller": res.meta["controller"],
         "AVE": s["AVE"],
         "MAX": s["MAX"],
         "STDEV": s["STDEV"],
@@ -209,12 +212,9 @@ def _row(label: str, plant: str, controller: str, res) -> dict:
     }
 
 
-def _cmd_run(args) -> int:
-    from xauv_mj import tasks
-    from xauv_mj.experiments import runner
-
-    _check_choice("controller", args.controller, _CONTROLLERS)
-    _check_choice("plant", args.plant, _PLANTS)
+def _check_run_args(args) -> None:
+    _check_choice("controller", args.controller, CONTROLLERS)
+    _check_choice("plant", args.plant, tasks.PLANTS)
     _check_choice("task", args.task, tasks.TASK_NAMES)
     if args.task != "stuck_sweep" and args.angle is not None:
         raise UsageError(f"--angle applies to the stuck_sweep task only, not {args.task!r}")
@@ -222,61 +222,46 @@ def _cmd_run(args) -> int:
         raise UsageError(f"--fin must be 1..4, got {args.fin}")
     if args.angle is not None and not -30.0 <= args.angle <= 30.0:
         raise UsageError(f"--angle must be within [-30, 30] deg, got {args.angle:g}")
-    out = runner.ensure_writable_dir(args.out)
-    video = _video_options(args) if args.video else None
 
-    if args.task == "stuck_sweep" and args.angle is None:
-        angles = tasks.SWEEP_ANGLES_DEG
-        jobs = [("stuck_sweep", {"angle_deg": float(a), "fin": args.fin}) for a in angles]
-    elif args.task == "stuck_sweep":
-        jobs = [("stuck_sweep", {"angle_deg": float(args.angle), "fin": args.fin})]
+
+def _label(job: runner.Job) -> str:
+    kwargs = dict(job.task_kwargs)
+    return job.task if not kwargs else f"{job.task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
+
+
+def _cmd_run(args) -> int:
+    _check_run_args(args)
+    out = ensure_writable_dir(args.out)
+    summary_name = None
+    if args.task == "stuck_sweep":
+        angles = None if args.angle is None else [args.angle]
+        jobs = runner.sweep_jobs(args.controller, args.plant, angles, args.fin, args.duration, args.seed)
+        if args.angle is None:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
+            summary_name = f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv"
     else:
-        jobs = [(args.task, {})]
+        jobs = [runner.Job(args.task, args.controller, args.plant, (), args.seed, args.duration)]
+    rows, files = [], []
 
-    rows, files, summary = [], [], []
-    for task, kwargs in jobs:
-        label = task if not kwargs else f"{task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
-        res = runner.run(
-            task,
-            args.controller,
-            args.plant,
-            seed=args.seed,
-            time_limit=args.duration,
-            task_kwargs=kwargs or None,
-            out_dir=out,
-            video=video,
-            progress=not args.no_progress,
-        )
-        rows.append(_row(label, args.plant, args.controller, res))
+    def keep(job: runner.Job, res: runner.EpisodeResult) -> None:
+        rows.append(_row(_label(job), res))
         files.extend(res.files.values())
-        summary.append(
-            {
-                "name": Path(res.files["log"]).stem,
-                "task": task,
-                "controller": args.controller,
-                "plant": args.plant,
-                "task_kwargs": json.dumps(kwargs),
-                "seed": args.seed,
-                **{
-                    k: res.statistics.get(k, math.nan)
-                    for k in ("AVE", "MAX", "STDEV", "AVE_x", "AVE_z", "samples")
-                },
-                "wall_time": res.wall_time,
-                "real_time_factor": res.real_time_factor,
-                "log": res.files["log"],
-            }
-        )
-        if len(jobs) > 1:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
-            runner.write_summary(
-                out / f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv", summary
-            )
+
+    runner.run_batch(
+        jobs,
+        out,
+        progress=not args.no_progress,
+        skip_done=False,
+        video=_video_options(args) if args.video else None,
+        summary_name=summary_name,
+        on_result=keep,
+    )
     print(summary_table(rows), end="")
     if any(not math.isfinite(r["AVE"]) for r in rows):
-        print(f"(steady-state statistics need t >= {runner.STEADY_STATE_START:g} s; this run was shorter)")
+        print(f"(steady-state statistics need t >= {STEADY_STATE_START:g} s; this run was shorter)")
     for f in files:
         print(f"wrote {f}")
-    if len(jobs) > 1:
-        print(f"wrote {out / f'stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv'}")
+    if summary_name is not None:
+        print(f"wrote {out / summary_name}")
     return EXIT_OK
 
 
@@ -287,8 +272,7 @@ def _cmd_run(args) -> int:
 def _add_demo(sub) -> None:
     p = sub.add_parser("demo", help="the nominal paper scenario: an MP4 and a tracking plot in renders/")
     p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
-    p.add_argument("--plant", default="mujoco", help="mujoco | mujoco-6dof | paper (default mujoco)")
-    p.add_argument("--controller", default="proposed", help="proposed | pid | smc (default proposed)")
+    _add_controller_and_plant(p)
     p.add_argument("--duration", type=_positive_float, default=None, help="simulated seconds (default 150)")
     p.add_argument("--no-video", action="store_true", help="skip the video (plot only)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -296,41 +280,12 @@ def _add_demo(sub) -> None:
     p.set_defaults(func=_cmd_demo)
 
 
-def tracking_plot(log, path: str | os.PathLike, title: str) -> Path:
-    """Desired and actual path in the vertical plane and the position error against time, as a PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from xauv_mj.experiments.runner import atomic_write_bytes
-
-    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 6))
-    ax0.plot(log["x_d"], log["z_d"], "k--", linewidth=1.0, label="desired")
-    ax0.plot(log["x"], log["z"], color="#d62728", linewidth=1.4, label="vehicle")
-    ax0.invert_yaxis()  # depth grows downward
-    ax0.set_xlabel("x (m)")
-    ax0.set_ylabel("depth z (m)")
-    ax0.legend(loc="best", fontsize=8)
-    ax0.grid(alpha=0.3)
-    ax0.set_title(title)
-    ax1.semilogy(log["t"], [max(e, 1e-5) for e in log["error"]], color="#d62728", linewidth=1.2)
-    ax1.set_xlabel("t (s)")
-    ax1.set_ylabel("position error (m)")
-    ax1.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
-
-
 def _cmd_demo(args) -> int:
-    from xauv_mj.experiments import runner
+    from xauv_mj.experiments.reproduction.figures import tracking_plot  # matplotlib: only when drawing
 
-    _check_choice("controller", args.controller, _CONTROLLERS)
-    _check_choice("plant", args.plant, _PLANTS)
-    out = runner.ensure_writable_dir(args.out)
+    _check_choice("controller", args.controller, CONTROLLERS)
+    _check_choice("plant", args.plant, tasks.PLANTS)
+    out = ensure_writable_dir(args.out)
     video = None if args.no_video else _video_options(args)
     t0 = time.perf_counter()
     name = f"demo_nominal_{args.controller}_{args.plant}"
@@ -350,7 +305,7 @@ def _cmd_demo(args) -> int:
         f"nominal sinusoid, {args.controller} controller, {args.plant} plant",
     )
     wall = time.perf_counter() - t0
-    print(summary_table([_row("nominal", args.plant, args.controller, res)]), end="")
+    print(summary_table([_row("nominal", res)]), end="")
     if "video" in res.files:
         print(f"video:         {res.files['video']}")
     print(f"tracking plot: {png}")
@@ -408,8 +363,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
-    from xauv_mj.errors import DivergenceError
-
     try:
         return int(args.func(args) or EXIT_OK)
     except KeyboardInterrupt:

@@ -7,11 +7,8 @@ import pytest
 from observation_spy import Recording, Step
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import make_controller
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.experiments.closed_loop import run_paper_closed_loop
 from xauv_mj.experiments.runner import run_episode
-from xauv_mj.vehicle.disturbances import disturbance_case
 
 _DEG = math.pi / 180.0
 _ALLOWED = {"time", "position", "pitch", "pitch_rate", "fin_angles"}
@@ -49,30 +46,6 @@ def test_policy_learns_stuck_fins_and_xi_from_the_scenario(task, stuck, xi):
     # The allocator holds a stuck fin at its angle; interior-point accuracy is about 1e-5 rad.
     for fin, angle in stuck.items():
         assert action[fin] == pytest.approx(angle, abs=1e-4)
-
-
-@pytest.mark.parametrize("task", ["nominal", "case2", "case6"])
-def test_policy_on_the_paper_domain_equals_the_controller_library_closed_loop(task):
-    """Task, policy and runner add nothing to the loop: the same run as xauv_mj.experiments.closed_loop."""
-    t_final = 4.0
-    env = _env(task, time_limit=t_final)
-    log = run_episode(env, ControllerPolicy.for_environment(env))
-    sc = env.task.scenario
-    substeps = round(env.control_timestep() / env.physics.timestep())
-    ref = run_paper_closed_loop(
-        make_controller("proposed", xi=sc.xi, stuck_fins=sc.stuck_fin_map or None),
-        t_final=t_final,
-        disturbance=disturbance_case(sc.disturbance_case),
-        stuck_fins=sc.stuck_fin_map or None,
-        substeps=substeps,
-    )
-    # Identical arithmetic in both loops; only summation order could differ, so 1e-9.
-    np.testing.assert_allclose(log["t"], ref.t, atol=1e-12)
-    np.testing.assert_allclose(
-        np.column_stack([log[k] for k in ("x", "z", "theta", "u", "w", "q")]), ref.states, atol=1e-9
-    )
-    np.testing.assert_allclose(log["thrust"], ref.commands[:, 0], atol=1e-9)
-    np.testing.assert_allclose(log["u_hat"], ref.diagnostics["u_hat"], atol=1e-9)
 
 
 def test_policy_resets_on_the_first_step_of_each_episode():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from xauv_mj import cli
-from xauv_mj.experiments.runner import EpisodeLog
+from xauv_mj.experiments.logs import EpisodeLog
 
 
 def test_list_names_every_task_and_plant(capsys):
@@ -219,13 +219,13 @@ def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):
 def test_a_plugin_module_adds_its_subcommand(monkeypatch, capsys):
     import types
 
-    fake = types.ModuleType("xauv_mj.experiments.reproduce")
+    fake = types.ModuleType("xauv_mj.experiments.reproduction")
 
     def add_subcommand(sub):
         p = sub.add_parser("reproduce", help="reproduce the paper")
         p.set_defaults(func=lambda args: print("reproduced") or 0)
 
     fake.add_subcommand = add_subcommand
-    monkeypatch.setitem(sys.modules, "xauv_mj.experiments.reproduce", fake)
+    monkeypatch.setitem(sys.modules, "xauv_mj.experiments.reproduction", fake)
     assert cli.main(["reproduce"]) == 0
     assert "reproduced" in capsys.readouterr().out

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from xauv_mj.experiments import runner
-from xauv_mj.experiments.runner import EpisodeLog, Job, steady_state_statistics
+from xauv_mj.experiments.logs import EpisodeLog, steady_state_statistics
+from xauv_mj.experiments.runner import Job
 
 
 def test_statistics_of_a_known_error_signal():

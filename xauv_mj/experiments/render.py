@@ -8,17 +8,20 @@ to a temp file beside the target and renamed when complete.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from xauv_mj.experiments.runner import BASE_COLUMNS
+from xauv_mj.experiments.files import move_into_place, temporary_sibling
+from xauv_mj.experiments.logs import BASE_COLUMNS
+from xauv_mj.tasks import mujoco as mujoco_plant
+from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.params import FinGeometry
 
 _ROW_T, _ROW_ERROR = BASE_COLUMNS.index("t"), BASE_COLUMNS.index("error")  # runner rows passed to on_step
@@ -81,8 +84,6 @@ def make_gl_context(width: int, height: int):
 
 def world_point(x: float, y: float, z: float) -> np.ndarray:
     """A paper-frame inertial point (x forward, y starboard, z depth) in MuJoCo world coordinates."""
-    from xauv_mj.vehicle import frames
-
     return np.asarray(frames.paper_to_world_position((x, y, z)), dtype=float)
 
 
@@ -335,9 +336,7 @@ class VideoFile:
 
         _ffmpeg_ready()
         self.path = check_video_path(path)
-        fd, tmp = tempfile.mkstemp(prefix="." + self.path.stem + ".", suffix=".tmp.mp4", dir=self.path.parent)
-        os.close(fd)
-        self._tmp = Path(tmp)
+        self._tmp = temporary_sibling(self.path)
         self.frames = 0
         try:
             self._writer = mediapy.VideoWriter(self._tmp, shape=(height, width), fps=fps, crf=crf)
@@ -358,8 +357,7 @@ class VideoFile:
         w, self._writer = self._writer, None
         try:
             w.__exit__(None, None, None)
-            os.chmod(self._tmp, 0o644)  # mkstemp makes it private
-            os.replace(self._tmp, self.path)
+            move_into_place(self._tmp, self.path)
         except BaseException:
             self._tmp.unlink(missing_ok=True)
             raise
@@ -369,10 +367,8 @@ class VideoFile:
         """Drop the partial file."""
         if self._writer is not None:
             w, self._writer = self._writer, None
-            try:
+            with contextlib.suppress(Exception):  # ffmpeg may complain about an empty stream
                 w.__exit__(None, None, None)
-            except Exception:  # ffmpeg may complain about an empty stream; the file goes anyway
-                pass
         self._tmp.unlink(missing_ok=True)
 
 
@@ -410,9 +406,7 @@ class _Puppet:
     """A MuJoCo planar model posed from a non-MuJoCo plant's state, so the paper plant can be filmed."""
 
     def __init__(self, scenario):
-        from xauv_mj.tasks import mujoco
-
-        self.physics = mujoco.make_physics(scenario)
+        self.physics = mujoco_plant.make_physics(scenario)
         self._fin_qpos = []
         for i in range(1, 5):
             try:

@@ -1,25 +1,22 @@
-"""Episodes of a (task, controller, plant) triple with a log of every signal, and the paper's statistics.
+"""Episodes of a (task, controller, plant) triple with a log of every signal; batches of them.
 
-The log has one row per control step, at the times the controller sees: the observation, the true
-state the controller may not read (u, w and, on the 6-DOF plant, v, p, r, y, roll, yaw), the
-applied disturbance, the reference, the tracking errors, the reward, the command and every signal the
-controller reports (observer estimates, desired velocities). Results are written as they finish:
-each episode's ``.npz`` is complete when it appears (temp file and rename), a run interrupted
+The log (:mod:`xauv_mj.experiments.logs`) has one row per control step, at the times the controller
+sees: the observation, the true state the controller may not read (u, w and, on the 6-DOF plant, v,
+p, r, y, roll, yaw), the applied disturbance, the reference, the tracking errors, the reward, the
+command and every signal the controller reports (observer estimates, desired velocities). Results
+are written as they finish: each episode's ``.npz`` is complete when it appears, a run interrupted
 mid-episode leaves a ``.partial.npz`` holding what it had, and batch summaries are rewritten after
 every episode.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
 import io
 import json
 import math
 import os
-import struct
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
@@ -27,247 +24,38 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.errors import DivergenceError
-
-CONTROLLERS = ("proposed", "pid", "smc")
-PLANTS = ("mujoco", "mujoco-6dof", "paper")
-STEADY_STATE_START = 50.0  # (Seconds) the window of Figs. 6 and 12 starts here
-
-# Scalar columns of every log; vectors (fins, fins_cmd) are stored as (N, 4) arrays.
-BASE_COLUMNS = (
-    "t",
-    "x",
-    "z",
-    "theta",
-    "u",
-    "w",
-    "q",
-    "x_d",
-    "z_d",
-    "e_x",
-    "e_z",
-    "error",
-    "reward",
-    "thrust",
-    "d_u",
-    "d_w",
-    "d_q",
-)
-FREE_COLUMNS = ("y", "v", "p", "r", "roll", "yaw")
-_VECTOR_COLUMNS = ("fins", "fins_cmd")
-
-
-# ----------------------------------------------------------------------------------------------
-# Files.
-
-
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temp file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are for everyone to read
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def ensure_writable_dir(path: str | os.PathLike) -> Path:
-    """Create folder ``path`` if needed; ValueError naming it if it cannot hold new files."""
-    path = Path(path)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ValueError(f"output folder {str(path)!r} cannot be created: {e.strerror or e}") from None
-    if not path.is_dir() or not os.access(path, os.W_OK | os.X_OK):
-        raise ValueError(f"output folder {str(path)!r} is not a writable folder")
-    return path
-
-
-# ----------------------------------------------------------------------------------------------
-# Logs and statistics.
-
-
-class EpisodeLog(Mapping[str, np.ndarray]):
-    """Named arrays of one episode (one row per control step) and its metadata."""
-
-    def __init__(self, data: Mapping[str, np.ndarray], meta: Mapping[str, Any] | None = None):
-        self.data = dict(data)
-        self.meta = dict(meta or {})
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        return self.data[key]
-
-    def __iter__(self):
-        return iter(self.data)
-
-    def __len__(self) -> int:
-        return len(self.data)
-
-    @property
-    def n_steps(self) -> int:
-        return int(len(self.data["t"]))
-
-    def statistics(self, t_start: float | None = None) -> dict[str, float]:
-        """Steady-state AVE, MAX and STDEV of the tracking error (Figs. 6, 12); see :func:`steady_state_statistics`."""
-        if t_start is None:
-            t_start = self.meta.get("steady_state_start", STEADY_STATE_START)
-        return steady_state_statistics(self, t_start)
-
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the log as .npz (metadata as JSON under 'meta'); the file is complete when it appears."""
-        buf = io.BytesIO()
-        np.savez_compressed(buf, meta=np.array(json.dumps(self.meta, default=_json_default)), **self.data)
-        return atomic_write_bytes(path, buf.getvalue())
-
-    @classmethod
-    def load(cls, path: str | os.PathLike) -> EpisodeLog:
-        with np.load(path, allow_pickle=False) as f:
-            data = {k: f[k] for k in f.files if k != "meta"}
-            meta = json.loads(str(f["meta"])) if "meta" in f.files else {}
-        return cls(data, meta)
-
-
-def _json_default(v):
-    if isinstance(v, (np.floating, np.integer)):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    return str(v)
-
-
-def steady_state_statistics(
-    log: Mapping[str, np.ndarray], t_start: float = STEADY_STATE_START
-) -> dict[str, float]:
-    """The paper's AVE, MAX and STDEV of the tracking error over t >= t_start (Figs. 6 and 12).
-
-    ``AVE``, ``MAX``, ``STDEV`` are the mean, maximum and standard deviation of the position error
-    ``sqrt(e_x^2 + e_z^2)`` (m). ``AVE_x``/``MAX_x`` (and ``_z``) are mean and maximum of
-    ``|x - x_d|`` (``|z - z_d|``), ``STDEV_x``/``STDEV_z`` the standard deviation of the signed
-    error. With no samples in the window every value is NaN and ``samples`` is 0.
-    """
-    t = np.asarray(log["t"])
-    sel = t >= t_start - 1e-9
-    n = int(np.count_nonzero(sel))
-    out: dict[str, float] = {"t_start": float(t_start), "samples": float(n)}
-    series = {
-        "": np.asarray(log["error"])[sel],
-        "_x": np.asarray(log["e_x"])[sel],
-        "_z": np.asarray(log["e_z"])[sel],
-    }
-    for suffix, e in series.items():
-        if n == 0:
-            out["AVE" + suffix] = out["MAX" + suffix] = out["STDEV" + suffix] = math.nan
-            continue
-        a = np.abs(e)
-        out["AVE" + suffix] = float(a.mean())
-        out["MAX" + suffix] = float(a.max())
-        out["STDEV" + suffix] = float(e.std())
-    return out
-
-
-# ----------------------------------------------------------------------------------------------
-# The episode loop.
-
-
-class EpisodeRecorder:
-    """Preallocated per-step storage; each row is written with one struct call."""
-
-    def __init__(self, n_max: int, free: bool):
-        self.columns = list(BASE_COLUMNS) + (list(FREE_COLUMNS) if free else [])
-        self.free = free
-        self.n_max = n_max
-        self._width = len(self.columns) + 8  # scalar columns, then fins (4) and fins_cmd (4)
-        self._rows = np.full((n_max, self._width), np.nan)
-        self._diag_names: list[str] | None = None
-        self._diag = None
-        self._diag_scalar = False  # all diagnostics plain floats: a row is list(diag.values())
-        # struct.pack_into writes a row of doubles in ~0.2 us; ndarray row assignment costs ~1 us.
-        self._row_struct = struct.Struct(f"{self._width}d")
-        self._diag_struct = None
-        self._views()
-        self.n = 0
-
-    def _views(self) -> None:
-        self._rows_mv = memoryview(self._rows).cast("B")
-        self._diag_mv = None if self._diag is None else memoryview(self._diag).cast("B")
-
-    def _grow(self) -> None:
-        extra = max(16, self.n_max // 2)
-        self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
-        if self._diag is not None:
-            self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
-        self.n_max += extra
-        self._views()
-
-    def _diag_row(self, diag: Mapping[str, Any]) -> list[float]:
-        if self._diag_scalar:
-            return list(diag.values())
-        if self._diag_names is None:
-            names = []
-            for k in diag:
-                size = np.size(diag[k])
-                names.extend([k] if size == 1 else [f"{k}_{i}" for i in range(size)])
-            self._diag_names = names
-            self._diag = np.full((self.n_max, len(names)), np.nan)
-            self._diag_struct = struct.Struct(f"{len(names)}d")
-            self._diag_mv = memoryview(self._diag).cast("B")
-            self._diag_scalar = all(isinstance(v, float) for v in diag.values())
-        row: list[float] = []
-        for v in diag.values():
-            if isinstance(v, (float, int)):
-                row.append(float(v))
-            else:
-                row.extend(np.ravel(np.asarray(v, dtype=float)).tolist())
-        return row
-
-    @property
-    def takes_diagnostic_values(self) -> bool:
-        """Whether :meth:`record` may be given the diagnostics' values alone, in the order of the first
-        mapping it recorded (all plain floats)."""
-        return self._diag_scalar
-
-    def record(
-        self,
-        row: Sequence[float],
-        fins: Sequence[float],
-        fins_cmd: Sequence[float],
-        diag: Mapping | Sequence | None,
-    ) -> None:
-        """Store one row; ``diag`` is a mapping of diagnostics, or their values once
-        :attr:`takes_diagnostic_values` (a list in the first mapping's key order)."""
-        if self.n >= self.n_max:
-            self._grow()
-        k = self.n
-        values = [*row, *fins, *fins_cmd]
-        if len(values) != self._width:
-            raise ValueError(f"a log row has {len(values)} values, expected {self._width}: {values!r}")
-        self._row_struct.pack_into(self._rows_mv, k * self._row_struct.size, *values)
-        if diag:
-            vals = diag if isinstance(diag, list) and self._diag_scalar else self._diag_row(diag)
-            if len(vals) == self._diag.shape[1]:
-                self._diag_struct.pack_into(self._diag_mv, k * self._diag_struct.size, *vals)
-        self.n += 1
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        n = self.n
-        nc = len(self.columns)
-        out = {name: self._rows[:n, i].copy() for i, name in enumerate(self.columns)}
-        out["fins"] = self._rows[:n, nc : nc + 4].copy()
-        out["fins_cmd"] = self._rows[:n, nc + 4 : nc + 8].copy()
-        if self._diag_names:
-            for i, name in enumerate(self._diag_names):
-                if name not in out:
-                    out[name] = self._diag[:n, i].copy()
-        return out
-
+from xauv_mj import tasks
+from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.experiments import render
+from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
+from xauv_mj.experiments.logs import EpisodeLog, EpisodeRecorder
+from xauv_mj.vehicle.params import VehicleParams
 
 StepHook = Callable[[Any, int, Sequence[float]], None]
+
+
+def _log_row(env, timestep, action: np.ndarray) -> tuple[list[float], list[float]]:
+    """The scalar columns of one log row (BASE_COLUMNS, then FREE_COLUMNS) and the fin command."""
+    physics, task = env.physics, env.task
+    obs = timestep.observation
+    x, z = obs["position"].tolist()
+    x_d, z_d = obs["reference"].tolist()
+    e_x, e_z = x - x_d, z - z_d
+    u, v, w, p, q, r = physics.body_velocity().tolist()
+    d_u, d_w, d_q = (float(d) for d in physics.disturbance_now())
+    action = np.asarray(action, dtype=float)
+    thrust, *fins_cmd = action.tolist() if action.shape == (5,) else [math.nan] * 5
+    # The first TimeStep carries no reward; log the task's reward of that state instead.
+    reward = task.get_reward(physics) if timestep.reward is None else float(timestep.reward)
+    error = math.sqrt(e_x * e_x + e_z * e_z)
+    row = [float(obs["time"]), x, z, float(obs["pitch"]), u, w, float(obs["pitch_rate"])]
+    row += [x_d, z_d, e_x, e_z, error, reward, thrust, d_u, d_w, d_q]
+    if task.free:
+        _, y, _ = physics.position()
+        roll, _, yaw = physics.attitude()
+        row += [float(y), v, p, r, float(roll), float(yaw)]
+    return row, fins_cmd
 
 
 def run_episode(
@@ -289,80 +77,32 @@ def run_episode(
     on_step : called as ``on_step(env, k, row)`` after each logged row (video capture).
     progress : a tqdm-like object; ``update(n)`` is called every ``progress_every`` steps.
     """
-    physics, task = env.physics, env.task
-    free = bool(getattr(task, "free", False))
-    dt = env.control_timestep()
-    limit = task.scenario.time_limit
-    n_max = int(math.ceil(limit / dt - 1e-6)) + 2
-    rec = recorder if recorder is not None else EpisodeRecorder(n_max, free)
+    if recorder is None:
+        recorder = EpisodeRecorder(planned_steps(env) + 1, env.task.free)
     diagnostics = getattr(policy, "diagnostics", None)
-    # The values alone once the recorder has the names (skips building a dict every step).
-    diagnostic_values = getattr(policy, "diagnostic_values", None) if diagnostics is not None else None
-    has_disturbance = hasattr(physics, "disturbance_now")
-
-    ts = env.reset()
+    timestep = env.reset()
     k = 0
-    pending = 0
-    nan4 = [math.nan] * 4
     while True:
-        action = policy(ts)
-        obs = ts.observation
-        t = float(obs["time"])
-        x, z = obs["position"].tolist()
-        x_d, z_d = obs["reference"].tolist()
-        e_x, e_z = x - x_d, z - z_d
-        bv = physics.body_velocity().tolist()
-        d = physics.disturbance_now() if has_disturbance else (0.0, 0.0, 0.0)
-        a = np.asarray(action, dtype=float)
-        if a.shape == (5,):
-            thrust, *fins_cmd = a.tolist()
-        else:
-            thrust, fins_cmd = math.nan, nan4
-        # The first TimeStep carries no reward; log the task's reward of that state instead.
-        reward = task.get_reward(physics) if ts.reward is None else float(ts.reward)
-        row = [
-            t,
-            x,
-            z,
-            float(obs["pitch"]),
-            bv[0],
-            bv[2],
-            float(obs["pitch_rate"]),
-            x_d,
-            z_d,
-            e_x,
-            e_z,
-            math.sqrt(e_x * e_x + e_z * e_z),
-            reward,
-            thrust,
-            float(d[0]),
-            float(d[1]),
-            float(d[2]),
-        ]
-        if free:
-            _, y, _ = physics.position()
-            roll, _, yaw = physics.attitude()
-            row += [float(y), bv[1], bv[3], bv[5], float(roll), float(yaw)]
-        if diagnostics is None:
-            diag = None
-        elif diagnostic_values is not None and rec.takes_diagnostic_values:
-            diag = diagnostic_values()
-        else:
-            diag = diagnostics()
-        rec.record(row, obs["fin_angles"].tolist(), fins_cmd, diag)
+        action = policy(timestep)
+        row, fins_cmd = _log_row(env, timestep, action)
+        diag = diagnostics() if diagnostics is not None else None
+        recorder.record(row, timestep.observation["fin_angles"], fins_cmd, diag)
         if on_step is not None:
             on_step(env, k, row)
-        if ts.last():
+        if timestep.last():
             break
-        ts = env.step(action)
+        timestep = env.step(action)
         k += 1
-        pending += 1
-        if progress is not None and pending >= progress_every:
-            progress.update(pending)
-            pending = 0
-    if progress is not None and pending:
-        progress.update(pending)
-    return EpisodeLog(rec.arrays())
+        if progress is not None and k % progress_every == 0:
+            progress.update(progress_every)
+    if progress is not None and k % progress_every:
+        progress.update(k % progress_every)
+    return EpisodeLog(recorder.arrays())
+
+
+def planned_steps(env) -> int:
+    """Control steps of one episode of ``env`` (its time limit over its control timestep)."""
+    return int(math.ceil(env.task.scenario.time_limit / env.control_timestep() - 1e-6)) + 1
 
 
 # ----------------------------------------------------------------------------------------------
@@ -400,66 +140,40 @@ def make_environment(
     *,
     seed: int | None = 0,
     time_limit: float | None = None,
+    params: VehicleParams | None = None,
     task_kwargs: Mapping | None = None,
     environment_kwargs: Mapping | None = None,
 ):
-    """The environment of ``task`` on ``plant``; ValueError naming an unknown task or plant."""
-    from xauv_mj import tasks
+    """The environment of ``task`` on ``plant``; ValueError naming an unknown task or plant.
 
+    ``params`` is the vehicle the plant simulates (default ``VehicleParams()``).
+    """
     tasks.check_plant(plant)
+    if task not in tasks.TASK_NAMES:
+        raise ValueError(f"unknown task {task!r}; expected one of {list(tasks.TASK_NAMES)}")
     kwargs = dict(task_kwargs or {})
     kwargs.setdefault("random", seed)
     if time_limit is not None:
         if not (time_limit > 0 and math.isfinite(time_limit)):
             raise ValueError(f"time limit must be positive and finite, got {time_limit!r}")
         kwargs["time_limit"] = float(time_limit)
-    if task not in tasks.TASK_NAMES:
-        raise ValueError(f"unknown task {task!r}; expected one of {list(tasks.TASK_NAMES)}")
+    if params is not None:
+        kwargs["params"] = params
     return tasks.load(plant, task, task_kwargs=kwargs, environment_kwargs=dict(environment_kwargs or {}))
 
 
-def run(
-    task: str,
-    controller: str = "proposed",
-    plant: str = "mujoco",
-    *,
-    seed: int | None = 0,
-    time_limit: float | None = None,
-    task_kwargs: Mapping | None = None,
-    out_dir: str | os.PathLike | None = None,
-    video: Any = None,
-    progress: bool | Any = False,
-    policy_kwargs: Mapping | None = None,
-    name: str | None = None,
-) -> EpisodeResult:
-    """Run ``task`` with ``controller`` on ``plant`` and return its log and statistics.
-
-    Parameters
-    ----------
-    task : a task name of :mod:`xauv_mj.tasks` ('nominal', 'case1', ..., 'stuck_sweep').
-    controller : 'proposed', 'pid' or 'smc'.
-    plant : 'mujoco' (planar), 'mujoco-6dof' or 'paper'.
-    seed : the task's random seed.
-    time_limit : s; default the scenario's horizon (150 s for the paper's scenarios).
-    task_kwargs : more task keywords (``{'angle_deg': -20.0}`` for the sweep).
-    out_dir : if given, the log is saved there as ``<name>.npz`` (and the video as ``<name>.mp4``).
-    video : ``None``, ``True`` or :class:`xauv_mj.experiments.render.VideoOptions`; needs ``out_dir``.
-    progress : True for a tqdm bar on stderr, or a tqdm-like object to update.
-    """
+def _check_run(controller: str, params: Any, control_options: Any) -> None:
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; expected one of {list(CONTROLLERS)}")
-    if plant not in PLANTS:
-        raise ValueError(f"unknown plant {plant!r}; expected one of {list(PLANTS)}")
-    out = ensure_writable_dir(out_dir) if out_dir is not None else None
-    if video and out is None:
-        raise ValueError("a video needs an output folder (out_dir)")
-    env = make_environment(task, plant, seed=seed, time_limit=time_limit, task_kwargs=task_kwargs)
-    from xauv_mj.control.policy import ControllerPolicy
+    if params is not None and not isinstance(params, VehicleParams):
+        raise ValueError(f"params must be a VehicleParams, got {params!r}")
+    if control_options is not None and not isinstance(control_options, ControlOptions):
+        raise ValueError(f"control_options must be a ControlOptions, got {control_options!r}")
 
-    policy = ControllerPolicy.for_environment(env, controller, **dict(policy_kwargs or {}))
-    stem = name or run_name(task, controller, plant, task_kwargs)
+
+def _episode_meta(env, task: str, controller: str, plant: str, seed, task_kwargs) -> dict[str, Any]:
     scenario = env.task.scenario
-    meta = {
+    return {
         "task": task,
         "controller": controller,
         "plant": plant,
@@ -476,69 +190,117 @@ def run(
         "task_kwargs": dict((task_kwargs or {}).items()),
     }
 
-    recorder_video = None
-    hook = None
-    if video:
-        from xauv_mj.experiments import render
 
-        options = video if isinstance(video, render.VideoOptions) else render.VideoOptions()
-        recorder_video = render.EpisodeVideo(
-            env, options, controller=controller, scenario=scenario.name, plant=plant
-        )
-        try:
-            recorder_video.open(out / f"{stem}.mp4")
-        except BaseException:
-            recorder_video.close()
-            raise
-        hook = recorder_video.on_step
+def _open_video(env, video: Any, path: Path, controller: str, plant: str) -> render.EpisodeVideo:
+    options = video if isinstance(video, render.VideoOptions) else render.VideoOptions()
+    recording = render.EpisodeVideo(
+        env, options, controller=controller, scenario=env.task.scenario.name, plant=plant
+    )
+    try:
+        recording.open(path)
+    except BaseException:
+        recording.close()
+        raise
+    return recording
 
-    dt = env.control_timestep()
-    rec = EpisodeRecorder(int(math.ceil(scenario.time_limit / dt - 1e-6)) + 2, bool(env.task.free))
-    bar = None
-    own_bar = False
-    if progress is True:
-        from tqdm import tqdm
 
-        bar = tqdm(
-            total=int(round(scenario.time_limit / dt)),
-            desc=stem,
-            unit="step",
-            leave=False,
-            dynamic_ncols=True,
-        )
-        own_bar = True
-    elif progress:
-        bar = progress
-    files: dict[str, str] = {}
+def _progress_bar(progress: bool | Any, env, stem: str) -> tuple[Any, bool]:
+    """(bar, whether the caller owns and must close it): a tqdm bar for True, else ``progress``."""
+    if progress is not True:
+        return (progress or None), False
+    from tqdm import tqdm
+
+    total = planned_steps(env) - 1
+    return tqdm(total=total, desc=stem, unit="step", leave=False, dynamic_ncols=True), True
+
+
+def run(
+    task: str,
+    controller: str = "proposed",
+    plant: str = "mujoco",
+    *,
+    seed: int | None = 0,
+    time_limit: float | None = None,
+    task_kwargs: Mapping | None = None,
+    params: VehicleParams | None = None,
+    control_options: ControlOptions | None = None,
+    out_dir: str | os.PathLike | None = None,
+    video: Any = None,
+    progress: bool | Any = False,
+    policy_kwargs: Mapping | None = None,
+    name: str | None = None,
+) -> EpisodeResult:
+    """Run ``task`` with ``controller`` on ``plant`` and return its log and statistics.
+
+    Parameters
+    ----------
+    task : a task name of :mod:`xauv_mj.tasks` ('nominal', 'case1', ..., 'stuck_sweep').
+    controller : a name of :data:`xauv_mj.control.controllers.CONTROLLERS`.
+    plant : a name of :data:`xauv_mj.tasks.PLANTS`.
+    seed : the task's random seed.
+    time_limit : s; default the scenario's horizon (150 s for the paper's scenarios).
+    task_kwargs : more task keywords (``{'angle_deg': -20.0}`` for the sweep).
+    params : the vehicle's coefficients (default ``VehicleParams()``): the plant simulates them and
+        the controller is designed with them (the errata's readings change both).
+    control_options : the controller's :class:`~xauv_mj.control.controllers.ControlOptions`.
+    out_dir : if given, the log is saved there as ``<name>.npz`` (and the video as ``<name>.mp4``).
+    video : ``None``, ``True`` or :class:`xauv_mj.experiments.render.VideoOptions`; needs ``out_dir``.
+    progress : True for a tqdm bar on stderr, or a tqdm-like object to update.
+    policy_kwargs : more keywords of :class:`~xauv_mj.control.policy.ControllerPolicy`.
+    """
+    _check_run(controller, params, control_options)
+    env = make_environment(
+        task, plant, seed=seed, time_limit=time_limit, params=params, task_kwargs=task_kwargs
+    )
+    out = ensure_writable_dir(out_dir) if out_dir is not None else None
+    if video and out is None:
+        raise ValueError("a video needs an output folder (out_dir)")
+    policy_kwargs = dict(policy_kwargs or {})
+    if params is not None:
+        policy_kwargs["params"] = params
+    if control_options is not None:
+        policy_kwargs["options"] = control_options
+    policy = ControllerPolicy.for_environment(env, controller, **policy_kwargs)
+    stem = name or run_name(task, controller, plant, task_kwargs)
+    meta = _episode_meta(env, task, controller, plant, seed, task_kwargs)
+    recording = _open_video(env, video, out / f"{stem}.mp4", controller, plant) if video else None
+    recorder = EpisodeRecorder(planned_steps(env) + 1, env.task.free)
+    bar, own_bar = _progress_bar(progress, env, stem)
+    on_step = recording.on_step if recording is not None else None
     t0 = time.perf_counter()
     try:
-        log = run_episode(env, policy, recorder=rec, on_step=hook, progress=bar)
+        log = run_episode(env, policy, recorder=recorder, on_step=on_step, progress=bar)
     except BaseException as exc:
-        if out is not None and rec.n > 0:
+        if out is not None and recorder.n > 0:
             meta.update(complete=False, error=f"{type(exc).__name__}: {exc}")
-            EpisodeLog(rec.arrays(), meta).save(out / f"{stem}.partial.npz")
-        if recorder_video is not None:
-            recorder_video.close()
+            EpisodeLog(recorder.arrays(), meta).save(out / f"{stem}.partial.npz")
+        if recording is not None:
+            recording.close()
         raise
     finally:
         if own_bar:
             bar.close()
-    wall = time.perf_counter() - t0
+    return _finish(log, meta, time.perf_counter() - t0, out, stem, recording)
+
+
+def _finish(
+    log: EpisodeLog, meta: dict, wall: float, out: Path | None, stem: str, recording
+) -> EpisodeResult:
+    """Statistics and timings into the log's metadata; the log (and video) written to ``out``."""
     sim_time = float(log["t"][-1] - log["t"][0]) if log.n_steps > 1 else 0.0
     meta.update(complete=True, wall_time=wall, real_time_factor=sim_time / wall if wall > 0 else math.inf)
     log.meta = meta
     stats = log.statistics()
     meta["statistics"] = stats
+    files: dict[str, str] = {}
     if out is not None:
-        partial = out / f"{stem}.partial.npz"
         files["log"] = str(log.save(out / f"{stem}.npz"))
-        if partial.exists():
-            partial.unlink()
-    if recorder_video is not None:
+        (out / f"{stem}.partial.npz").unlink(missing_ok=True)
+    if recording is not None:
         try:
-            files["video"] = str(recorder_video.write())
+            files["video"] = str(recording.write())
         finally:
-            recorder_video.close()
+            recording.close()
     return EpisodeResult(log, stats, wall, meta["real_time_factor"], files)
 
 
@@ -583,12 +345,15 @@ def run_batch(
     *,
     progress: bool = False,
     skip_done: bool = True,
+    video: Any = None,
+    summary_name: str | None = "summary.csv",
     on_result: Callable[[Job, EpisodeResult], None] | None = None,
 ) -> list[dict[str, Any]]:
-    """Run ``jobs`` one after another, saving each log and rewriting ``summary.csv`` after each.
+    """Run ``jobs`` one after another, saving each log and rewriting the summary CSV after each.
 
     With ``skip_done`` a job whose ``.npz`` already exists is read back instead of rerun, so an
-    interrupted batch resumes where it stopped.
+    interrupted batch resumes where it stopped. ``video`` is passed to :func:`run`; with
+    ``summary_name`` None no summary is written.
     """
     out = ensure_writable_dir(out_dir)
     rows: list[dict[str, Any]] = []
@@ -596,14 +361,8 @@ def run_batch(
         path = out / f"{job.name}.npz"
         if skip_done and path.exists():
             log = EpisodeLog.load(path)
-            stats = log.statistics()
-            row = _summary_row(
-                job,
-                stats,
-                log.meta.get("wall_time", math.nan),
-                log.meta.get("real_time_factor", math.nan),
-                str(path),
-            )
+            wall, rtf = log.meta.get("wall_time", math.nan), log.meta.get("real_time_factor", math.nan)
+            row = _summary_row(job, log.statistics(), wall, rtf, str(path))
         else:
             res = run(
                 job.task,
@@ -613,6 +372,7 @@ def run_batch(
                 time_limit=job.time_limit,
                 task_kwargs=dict(job.task_kwargs),
                 out_dir=out,
+                video=video,
                 progress=progress,
                 name=job.name,
             )
@@ -620,7 +380,8 @@ def run_batch(
                 on_result(job, res)
             row = _summary_row(job, res.statistics, res.wall_time, res.real_time_factor, res.files["log"])
         rows.append(row)
-        write_summary(out / "summary.csv", rows)
+        if summary_name is not None:
+            write_summary(out / summary_name, rows)
     return rows
 
 
@@ -648,7 +409,7 @@ def write_summary(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]]) ->
     w.writeheader()
     for r in rows:
         w.writerow(r)
-    return atomic_write_bytes(path, buf.getvalue().encode())
+    return atomic_write_text(path, buf.getvalue())
 
 
 def sweep_jobs(
@@ -660,32 +421,8 @@ def sweep_jobs(
     seed: int | None = 0,
 ) -> list[Job]:
     """The stuck-angle sweep of Fig. 18 as batch jobs."""
-    from xauv_mj.tasks import SWEEP_ANGLES_DEG
-
-    angles = SWEEP_ANGLES_DEG if angles_deg is None else angles_deg
+    angles = tasks.SWEEP_ANGLES_DEG if angles_deg is None else angles_deg
     return [
         Job("stuck_sweep", controller, plant, (("angle_deg", float(a)), ("fin", int(fin))), seed, time_limit)
         for a in angles
     ]
-
-
-__all__ = [
-    "CONTROLLERS",
-    "PLANTS",
-    "STEADY_STATE_START",
-    "DivergenceError",
-    "EpisodeLog",
-    "EpisodeRecorder",
-    "EpisodeResult",
-    "Job",
-    "atomic_write_bytes",
-    "ensure_writable_dir",
-    "make_environment",
-    "run",
-    "run_batch",
-    "run_episode",
-    "run_name",
-    "steady_state_statistics",
-    "sweep_jobs",
-    "write_summary",
-]

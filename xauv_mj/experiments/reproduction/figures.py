@@ -1,13 +1,14 @@
-"""Figures of the reproduction, in the spirit of Figs. 4-23 of the paper.
+"""Figures from episode logs: the reproduction's Figs. 4-23, the plant overlays and the demo's tracking plot.
 
-Every function takes episode logs (mappings of named arrays, see :mod:`xauv_mj.experiments.runner`) and writes
-one PNG. Colours are fixed per controller and per plant so that every figure reads the same way.
+Every plotting function takes episode logs (mappings of named arrays, see
+:mod:`xauv_mj.experiments.logs`) and writes one PNG, atomically. Colours are fixed per controller and
+per plant so that every figure reads the same way. :func:`make_figures` draws the reproduction's set.
 """
 
 from __future__ import annotations
 
-import math
 import os
+import pathlib
 from collections.abc import Mapping, Sequence
 
 import matplotlib
@@ -15,6 +16,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+
+from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.experiments.files import atomic_path
+from xauv_mj.experiments.logs import steady_state_statistics
+from xauv_mj.experiments.reproduction.claims import effort
+from xauv_mj.experiments.reproduction.scenarios import PLANTS, Run, sweep_angles
+from xauv_mj.tasks.scenarios import Scenario
 
 Log = Mapping[str, np.ndarray]
 
@@ -26,13 +34,14 @@ FIN_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
 DESIRED = dict(color="black", linestyle="--", linewidth=1.0, label="desired")
 
 
-def _save(fig, path: str) -> str:
+def _save(fig, path: str | os.PathLike) -> str:
     fig.tight_layout()
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    return str(path)
 
 
 def _depth_axis(ax) -> None:
@@ -42,7 +51,9 @@ def _depth_axis(ax) -> None:
     ax.grid(alpha=0.3)
 
 
-def trajectories(path: str, logs: Mapping[str, Log], colours: Mapping[str, str], title: str) -> str:
+def trajectories(
+    path: str | os.PathLike, logs: Mapping[str, Log], colours: Mapping[str, str], title: str
+) -> str:
     """Desired and actual paths in the vertical plane (Figs. 4, 10, 16, 20, 22)."""
     fig, ax = plt.subplots(figsize=(8, 3.6))
     first = next(iter(logs.values()))
@@ -55,7 +66,7 @@ def trajectories(path: str, logs: Mapping[str, Log], colours: Mapping[str, str],
     return _save(fig, path)
 
 
-def errors(path: str, logs: Mapping[str, Log], colours: Mapping[str, str], title: str) -> str:
+def errors(path: str | os.PathLike, logs: Mapping[str, Log], colours: Mapping[str, str], title: str) -> str:
     """Position tracking error against time (Figs. 5, 11, 17), linear and log scale."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
     for label, log in logs.items():
@@ -73,7 +84,7 @@ def errors(path: str, logs: Mapping[str, Log], colours: Mapping[str, str], title
 
 
 def statistics_bars(
-    path: str, stats: Mapping[str, Mapping[str, float]], colours: Mapping[str, str], title: str
+    path: str | os.PathLike, stats: Mapping[str, Mapping[str, float]], colours: Mapping[str, str], title: str
 ) -> str:
     """Steady-state AVE, MAX and STDEV of the position error (Figs. 6, 12), in cm."""
     names = ("AVE", "MAX", "STDEV")
@@ -93,7 +104,7 @@ def statistics_bars(
     return _save(fig, path)
 
 
-def control_inputs(path: str, log: Log, title: str) -> str:
+def control_inputs(path: str | os.PathLike, log: Log, title: str) -> str:
     """Thrust and the four fin angles against time (Figs. 7, 19, 21, 23)."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     axes[0].plot(log["t"], log["thrust"], color="black", linewidth=1.0)
@@ -111,7 +122,7 @@ def control_inputs(path: str, log: Log, title: str) -> str:
     return _save(fig, path)
 
 
-def velocity_estimates(path: str, log: Log, title: str) -> str:
+def velocity_estimates(path: str | os.PathLike, log: Log, title: str) -> str:
     """ESO estimates of u and w against the truth (Figs. 8-9)."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for ax, name, unit in ((axes[0], "u", "m/s"), (axes[1], "w", "m/s")):
@@ -132,7 +143,7 @@ def velocity_estimates(path: str, log: Log, title: str) -> str:
     return _save(fig, path)
 
 
-def disturbance_estimates(path: str, logs: Mapping[str, Log], title: str) -> str:
+def disturbance_estimates(path: str | os.PathLike, logs: Mapping[str, Log], title: str) -> str:
     """Disturbance-observer estimates against the applied disturbances (Figs. 13-15)."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     units = {"d_u": "m/s^2", "d_w": "m/s^2", "d_q": "rad/s^2"}
@@ -157,7 +168,7 @@ def disturbance_estimates(path: str, logs: Mapping[str, Log], title: str) -> str
     return _save(fig, path)
 
 
-def fin_allocation(path: str, logs: Mapping[str, Log], title: str) -> str:
+def fin_allocation(path: str | os.PathLike, logs: Mapping[str, Log], title: str) -> str:
     """Fin angles of several runs side by side (Fig. 19)."""
     n = len(logs)
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.9 * n + 0.6), sharex=True, squeeze=False)
@@ -180,7 +191,7 @@ def fin_allocation(path: str, logs: Mapping[str, Log], title: str) -> str:
 
 
 def sweep(
-    path: str,
+    path: str | os.PathLike,
     xs: Sequence[float],
     series: Mapping[str, Sequence[float]],
     xlabel: str,
@@ -200,12 +211,16 @@ def sweep(
 
 
 def tradeoff(
-    path: str, effort: Sequence[float], error: Sequence[float], labels: Sequence[str], title: str
+    path: str | os.PathLike,
+    fin_efforts: Sequence[float],
+    mean_errors: Sequence[float],
+    labels: Sequence[str],
+    title: str,
 ) -> str:
     """Tracking error against fin effort, one point per xi (the xi trade-off)."""
     fig, ax = plt.subplots(figsize=(6, 3.8))
-    ax.plot(effort, np.asarray(error) * 100.0, marker="o", color="#d62728")
-    for e, r, lab in zip(effort, error, labels):
+    ax.plot(fin_efforts, np.asarray(mean_errors) * 100.0, marker="o", color="#d62728")
+    for e, r, lab in zip(fin_efforts, mean_errors, labels):
         ax.annotate(lab, (e, 100.0 * r), textcoords="offset points", xytext=(4, 4), fontsize=7)
     ax.set_xlabel("fin effort  integral delta^T delta dt (rad^2 s)")
     ax.set_ylabel("steady-state mean error (cm)")
@@ -214,7 +229,7 @@ def tradeoff(
     return _save(fig, path)
 
 
-def plant_overlay(path: str, logs: Mapping[str, Log], title: str) -> str:
+def plant_overlay(path: str | os.PathLike, logs: Mapping[str, Log], title: str) -> str:
     """One scenario on every plant: error, pitch, fins' mean, and the 6-DOF lateral motion."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 6))
     for plant, log in logs.items():
@@ -243,6 +258,117 @@ def plant_overlay(path: str, logs: Mapping[str, Log], title: str) -> str:
     return _save(fig, path)
 
 
-def degrees_label(angle: float) -> str:
-    """An angle in radians as a label in whole degrees."""
-    return f"{math.degrees(angle):+.0f} deg"
+def tracking_plot(log: Log, path: str | os.PathLike, title: str) -> str:
+    """Desired and actual path in the vertical plane and the position error against time (the demo's plot)."""
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 6))
+    ax0.plot(log["x_d"], log["z_d"], **DESIRED)
+    ax0.plot(log["x"], log["z"], color=CONTROLLER_COLOURS["proposed"], linewidth=1.4, label="vehicle")
+    _depth_axis(ax0)
+    ax0.legend(loc="best", fontsize=8)
+    ax0.set_title(title)
+    ax1.semilogy(
+        log["t"], np.maximum(log["error"], 1e-5), color=CONTROLLER_COLOURS["proposed"], linewidth=1.2
+    )
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("position error (m)")
+    ax1.grid(alpha=0.3, which="both")
+    return _save(fig, path)
+
+
+def make_figures(
+    results: Mapping[str, Log],
+    scenarios: Mapping[str, Scenario],
+    out: pathlib.Path,
+    plants: Sequence[str] = PLANTS,
+) -> list[str]:
+    """Every figure of the reproduction, as PNG files in ``out``; returns their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+
+    def log(role: str, controller: str = "proposed", plant: str = "paper") -> Log:
+        return results[Run(scenarios[role], controller, plant).key]
+
+    paths = _nominal_figures(log, out) + _disturbance_figures(log, out)
+    paths += _stuck_figures(log, scenarios, out) + _case8_figures(log, scenarios, out)
+    for role in ("nominal", "case2", "case5", "case8"):
+        title = f"{scenarios[role].description}: three plants"
+        paths.append(
+            plant_overlay(out / f"plants_{role}.png", {p: log(role, plant=p) for p in plants}, title)
+        )
+    return paths
+
+
+def _nominal_figures(log, out: pathlib.Path) -> list[str]:
+    """Figs. 4-9: the three controllers on the nominal run."""
+    nominal = {c: log("nominal", c) for c in CONTROLLERS}
+    cc = CONTROLLER_COLOURS
+    stats = {c: steady_state_statistics(v) for c, v in nominal.items()}
+    return [
+        trajectories(out / "fig04_tracking.png", nominal, cc, "Trajectory tracking, paper ODE"),
+        errors(out / "fig05_errors.png", nominal, cc, "Position tracking error, paper ODE"),
+        statistics_bars(out / "fig06_statistics.png", stats, cc, "Steady-state error (t >= 50 s)"),
+        control_inputs(out / "fig07_inputs.png", nominal["proposed"], "Control inputs, proposed"),
+        velocity_estimates(
+            out / "fig08_09_velocity_estimates.png", nominal["proposed"], "ESO estimates of u and w"
+        ),
+    ]
+
+
+def _disturbance_figures(log, out: pathlib.Path) -> list[str]:
+    """Figs. 10-15: disturbance cases 1-3."""
+    dist = {f"case {k}": log(f"case{k}") for k in (1, 2, 3)}
+    dcol = dict(zip(dist, CASE_COLOURS))
+    stats = {k: steady_state_statistics(v) for k, v in dist.items()}
+    return [
+        trajectories(
+            out / "fig10_disturbance_tracking.png", dist, dcol, "Trajectories under disturbance cases 1-3"
+        ),
+        errors(out / "fig11_disturbance_errors.png", dist, dcol, "Errors under cases 1-3"),
+        statistics_bars(
+            out / "fig12_disturbance_statistics.png", stats, dcol, "Steady-state error, cases 1-3"
+        ),
+        disturbance_estimates(
+            out / "fig13_15_disturbance_estimates.png", dist, "Disturbance observer estimates"
+        ),
+    ]
+
+
+def _stuck_figures(log, scenarios: Mapping[str, Scenario], out: pathlib.Path) -> list[str]:
+    """Figs. 16-19: one stuck fin (cases 4-7) and the stuck-angle sweep."""
+    stuck = {
+        scenarios[f"case{k}"].description.split(":")[1].split(",")[0].strip(): log(f"case{k}")
+        for k in (4, 5, 6, 7)
+    }
+    scol = dict(zip(stuck, CASE_COLOURS))
+    angles = sweep_angles(scenarios)
+    sweep_stats = [steady_state_statistics(log(f"sweep{a:+d}")) for a in angles]
+    return [
+        trajectories(out / "fig16_stuck_tracking.png", stuck, scol, "One fin stuck (cases 4-7, xi = 0.5)"),
+        errors(out / "fig17_stuck_errors.png", stuck, scol, "Errors with one fin stuck"),
+        sweep(
+            out / "fig18_stuck_sweep.png",
+            angles,
+            {n: [100 * s[n] for s in sweep_stats] for n in ("AVE", "MAX", "STDEV")},
+            "stuck angle of fin 1 (deg)",
+            "steady-state error (cm)",
+            "Stuck-angle sweep over [-30, 30] deg",
+        ),
+        fin_allocation(out / "fig19_stuck_allocation.png", stuck, "Fin allocation, cases 4-7"),
+    ]
+
+
+def _case8_figures(log, scenarios: Mapping[str, Scenario], out: pathlib.Path) -> list[str]:
+    """Figs. 20-23: two stuck fins (case 8) with xi = 0.5 and 1, and the xi trade-off."""
+    c8 = {"xi = 0.5": log("case8"), "xi = 1": log("case8_xi1")}
+    colours = {"xi = 0.5": "#1f77b4", "xi = 1": "#d62728"}
+    xs = [k for k in scenarios if k.startswith("xi")]
+    return [
+        trajectories(out / "fig20_22_case8_tracking.png", c8, colours, "Two fins stuck (case 8)"),
+        fin_allocation(out / "fig21_23_case8_fins.png", c8, "Fin angles, case 8"),
+        tradeoff(
+            out / "xi_tradeoff.png",
+            [effort(log(k))["fin_effort"] for k in xs],
+            [steady_state_statistics(log(k))["AVE"] for k in xs],
+            [k[2:] for k in xs],
+            "xi trade-off on case 8 (labels: xi)",
+        ),
+    ]

@@ -8,13 +8,17 @@ import re
 import numpy as np
 import pytest
 
-from xauv_mj.experiments import reproduce
+from xauv_mj.experiments.reproduction import reproduce
+from xauv_mj.experiments.reproduction.cache import load_log
+from xauv_mj.experiments.reproduction.claims import claims
+from xauv_mj.experiments.reproduction.report import write_report
+from xauv_mj.experiments.reproduction.scenarios import Run, paper_scenarios
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduction")
-    result = reproduce.reproduce(out, jobs=2, quick=True, progress=False)
+    result = reproduce(out, jobs=2, quick=True, progress=False)
     return out, result
 
 
@@ -52,21 +56,21 @@ def test_numbers_in_the_report_are_finite(quick):
 def test_claims_are_computed_from_the_runs(quick, tmp_path):
     """Doctor one cached episode: the verdict that depends on it must flip when re-rendered."""
     out, _ = quick
-    scenarios = reproduce.paper_scenarios(quick=True)
-    key = reproduce.Run(scenarios["nominal"], "pid", "paper").key
+    scenarios = paper_scenarios(quick=True)
+    key = Run(scenarios["nominal"], "pid", "paper").key
     cached = sorted((out / "cache").glob(f"{key}_*.npz"))
     assert len(cached) == 1
-    results = {p.name.rsplit("_", 1)[0]: reproduce._load_npz(p) for p in (out / "cache").glob("*.npz")}
-    before = {c.text: c.confirmed for c in reproduce.claims(results, scenarios)}
+    results = {p.name.rsplit("_", 1)[0]: load_log(p) for p in (out / "cache").glob("*.npz")}
+    before = {c.text: c.confirmed for c in claims(results, scenarios)}
     doctored = dict(results[key])
     doctored["error"] = np.asarray(doctored["error"]) * 1e-3  # PID now tracks a thousand times better
     results[key] = doctored
-    after = {c.text: c.confirmed for c in reproduce.claims(results, scenarios)}
+    after = {c.text: c.confirmed for c in claims(results, scenarios)}
     claim = "The proposed controller has the smallest steady-state AVE error."
     smallest_before = before[claim]
     assert after[claim] is False
     # And the report written from the doctored results says so in its table.
-    text = reproduce.write_report(tmp_path / "R.md", results, scenarios, [], {"test": "doctored"})
+    text = write_report(tmp_path / "R.md", results, scenarios, [], {"test": "doctored"})
     row = next(line for line in text.splitlines() if claim in line)
     assert row.rstrip().endswith("NOT confirmed |")
     assert isinstance(smallest_before, bool)
@@ -74,7 +78,7 @@ def test_claims_are_computed_from_the_runs(quick, tmp_path):
 
 def test_second_run_uses_the_cache(quick):
     out, first = quick
-    again = reproduce.reproduce(out, jobs=1, quick=True, progress=False)
+    again = reproduce(out, jobs=1, quick=True, progress=False)
     assert first["ran"] == first["episodes"] > 0
     # Every episode and the errata runs come from the cache: only rendering remains.
     assert again["episodes"] == first["episodes"] and again["ran"] == 0

@@ -1,0 +1,185 @@
+"""The episode log: its columns, the recorder that fills it step by step, and the paper's statistics.
+
+A log has one row per control step. Scalar columns are :data:`BASE_COLUMNS` (plus
+:data:`FREE_COLUMNS` on the 6-DOF plant); the measured and commanded fin angles are (N, 4) arrays
+``fins`` and ``fins_cmd``; every signal the controller reports (observer estimates, desired values)
+follows under its own name. The column names are the log format: readers of saved logs rely on them.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from xauv_mj.experiments.files import atomic_write_bytes
+from xauv_mj.tasks.scenarios import STEADY_STATE_START
+
+BASE_COLUMNS = (
+    "t",
+    "x",
+    "z",
+    "theta",
+    "u",
+    "w",
+    "q",
+    "x_d",
+    "z_d",
+    "e_x",
+    "e_z",
+    "error",
+    "reward",
+    "thrust",
+    "d_u",
+    "d_w",
+    "d_q",
+)
+FREE_COLUMNS = ("y", "v", "p", "r", "roll", "yaw")
+FIN_COLUMNS = ("fins", "fins_cmd")  # (N, 4) each: measured and commanded angles of fins 1..4, rad
+
+
+def steady_state_statistics(
+    log: Mapping[str, np.ndarray], t_start: float = STEADY_STATE_START
+) -> dict[str, float]:
+    """The paper's AVE, MAX and STDEV of the tracking error over t >= t_start (Figs. 6 and 12).
+
+    ``AVE``, ``MAX``, ``STDEV`` are the mean, maximum and standard deviation of the position error
+    ``sqrt(e_x^2 + e_z^2)`` (m). ``AVE_x``/``MAX_x`` (and ``_z``) are mean and maximum of
+    ``|x - x_d|`` (``|z - z_d|``), ``STDEV_x``/``STDEV_z`` the standard deviation of the signed
+    error. With no samples in the window every value is NaN and ``samples`` is 0.
+    """
+    t = np.asarray(log["t"])
+    sel = t >= t_start - 1e-9  # the window includes the sample at t_start despite rounding of k dt
+    n = int(np.count_nonzero(sel))
+    out: dict[str, float] = {"t_start": float(t_start), "samples": float(n)}
+    series = {"": log["error"], "_x": log["e_x"], "_z": log["e_z"]}
+    for suffix, signal in series.items():
+        e = np.asarray(signal)[sel]
+        if n == 0:
+            out["AVE" + suffix] = out["MAX" + suffix] = out["STDEV" + suffix] = math.nan
+            continue
+        out["AVE" + suffix] = float(np.abs(e).mean())
+        out["MAX" + suffix] = float(np.abs(e).max())
+        out["STDEV" + suffix] = float(e.std())
+    return out
+
+
+class EpisodeLog(Mapping[str, np.ndarray]):
+    """Named arrays of one episode (one row per control step) and its metadata."""
+
+    def __init__(self, data: Mapping[str, np.ndarray], meta: Mapping[str, Any] | None = None):
+        self.data = dict(data)
+        self.meta = dict(meta or {})
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.data[key]
+
+    def __iter__(self):
+        return iter(self.data)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    @property
+    def n_steps(self) -> int:
+        return int(len(self.data["t"]))
+
+    def statistics(self, t_start: float | None = None) -> dict[str, float]:
+        """:func:`steady_state_statistics` from ``t_start`` (default: the scenario's window start)."""
+        if t_start is None:
+            t_start = self.meta.get("steady_state_start", STEADY_STATE_START)
+        return steady_state_statistics(self, t_start)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the log as .npz (metadata as JSON under 'meta'); the file is complete when it appears."""
+        buf = io.BytesIO()
+        np.savez_compressed(buf, meta=np.array(json.dumps(self.meta, default=_json_default)), **self.data)
+        return atomic_write_bytes(path, buf.getvalue())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> EpisodeLog:
+        """The log saved at ``path`` (by :meth:`save`)."""
+        with np.load(path, allow_pickle=False) as f:
+            data = {k: f[k] for k in f.files if k != "meta"}
+            meta = json.loads(str(f["meta"])) if "meta" in f.files else {}
+        return cls(data, meta)
+
+
+def _json_default(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
+
+
+class EpisodeRecorder:
+    """Preallocated per-step storage of a log's rows, grown if an episode runs longer than planned."""
+
+    def __init__(self, n_max: int, free: bool):
+        self.columns = BASE_COLUMNS + (FREE_COLUMNS if free else ())
+        self.free = free
+        self._width = len(self.columns) + 8  # scalar columns, then fins (4) and fins_cmd (4)
+        self._rows = np.full((n_max, self._width), np.nan)
+        self._diag_names: list[str] | None = None
+        self._diag = np.full((n_max, 0), np.nan)
+        self.n = 0
+
+    @property
+    def n_max(self) -> int:
+        return self._rows.shape[0]
+
+    def _grow(self) -> None:
+        extra = max(16, self.n_max // 2)
+        self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
+        self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
+
+    def _start_diagnostics(self, diag: Mapping[str, Any]) -> None:
+        names = []
+        for key, value in diag.items():
+            size = np.size(value)
+            names.extend([key] if size == 1 else [f"{key}_{i}" for i in range(size)])
+        self._diag_names = names
+        self._diag = np.full((self.n_max, len(names)), np.nan)
+
+    def record(
+        self,
+        row: Sequence[float],
+        fins: Sequence[float],
+        fins_cmd: Sequence[float],
+        diag: Mapping[str, Any] | None,
+    ) -> None:
+        """Store one row: the scalar columns, the fin angles and the controller's diagnostics."""
+        if self.n >= self.n_max:
+            self._grow()
+        values = np.concatenate([np.asarray(row, dtype=float), np.ravel(fins), np.ravel(fins_cmd)])
+        if values.shape != (self._width,):
+            raise ValueError(f"a log row has {values.size} values, expected {self._width}: {values!r}")
+        self._rows[self.n] = values
+        if diag:
+            if self._diag_names is None:
+                self._start_diagnostics(diag)
+            flat = np.concatenate([np.ravel(np.asarray(v, dtype=float)) for v in diag.values()])
+            if flat.shape != (len(self._diag_names),):
+                raise ValueError(
+                    f"the diagnostics changed shape: {flat.size} values, expected "
+                    f"{len(self._diag_names)} ({self._diag_names})"
+                )
+            self._diag[self.n] = flat
+        self.n += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded rows as named columns (copies)."""
+        n, nc = self.n, len(self.columns)
+        out = {name: self._rows[:n, i].copy() for i, name in enumerate(self.columns)}
+        out["fins"] = self._rows[:n, nc : nc + 4].copy()
+        out["fins_cmd"] = self._rows[:n, nc + 4 : nc + 8].copy()
+        for i, name in enumerate(self._diag_names or ()):
+            out.setdefault(name, self._diag[:n, i].copy())
+        return out

@@ -1,0 +1,117 @@
+"""Reproduction of the paper's Section 4 and the comparison of its model with rigid-body physics.
+
+:func:`reproduce` runs every scenario of Sections 4.2-4.4 on three plants (the paper's ODE, MuJoCo
+planar, MuJoCo 6-DOF) in parallel processes, caching each episode by its specification and the code
+version; then it draws the figures and writes a report whose tables and claim verdicts are computed
+from the runs. The jobs live in one module each: :mod:`.scenarios` (the runs), :mod:`.claims`
+(metrics and claims), :mod:`.cache` (cache and process pool), :mod:`.figures`, :mod:`.report`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import pathlib
+import time
+from collections.abc import Sequence
+
+from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
+from xauv_mj.experiments.reproduction.cache import cache_path, cached_json, code_version, run_episodes
+from xauv_mj.experiments.reproduction.claims import claims
+from xauv_mj.experiments.reproduction.report import write_report
+from xauv_mj.experiments.reproduction.scenarios import (
+    PLANTS,
+    QUICK_TIME_LIMIT,
+    episode,
+    errata_effects,
+    paper_runs,
+    paper_scenarios,
+)
+
+DEFAULT_OUT = "renders/reproduction"
+
+
+def _check(jobs: int, plants: Sequence[str]) -> None:
+    if jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    for p in plants:
+        if p not in PLANTS:
+            raise ValueError(f"unknown plant {p!r}; expected some of {list(PLANTS)}")
+    if "paper" not in plants:
+        raise ValueError("the paper plant is the reference of every comparison; include 'paper'")
+
+
+def reproduce(
+    out_dir: str | os.PathLike = DEFAULT_OUT,
+    jobs: int = 1,
+    quick: bool = False,
+    plants: Sequence[str] = PLANTS,
+    progress: bool = True,
+) -> dict[str, object]:
+    """Run the whole reproduction; write figures, ``REPORT.md``, ``claims.json`` and the episode cache."""
+    from xauv_mj.experiments.reproduction.figures import make_figures  # matplotlib: only when drawing
+
+    _check(jobs, plants)
+    out = ensure_writable_dir(out_dir)
+    t0 = time.perf_counter()
+    scenarios = paper_scenarios(quick)
+    runs = paper_runs(scenarios, plants)
+    version = code_version()
+    ran = sum(not cache_path(out / "cache", r, version).exists() for r in runs)
+    results = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
+    t_runs = time.perf_counter() - t0
+    figures = make_figures(results, scenarios, out / "figures", plants)
+    horizon = scenarios["nominal"].time_limit
+    errata = cached_json(
+        out / "cache" / f"errata_T{horizon:.0f}_{version}.json", lambda: errata_effects(horizon)
+    )
+    wall = time.perf_counter() - t0
+    meta = {
+        "command": f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else ""),
+        "horizon": f"{horizon:.0f} s" + (" (quick)" if quick else ""),
+        "episodes": f"{len(runs)} on {len(plants)} plants",
+        "code version": version,
+        "episodes run (the rest from the cache)": str(ran),
+        "wall time": f"{wall:.1f} s ({t_runs:.1f} s of episodes, {jobs} job(s))",
+    }
+    text = write_report(out / "REPORT.md", results, scenarios, figures, meta, plants, errata)
+    verdicts = [dataclasses.asdict(c) for c in claims(results, scenarios, "paper")]
+    atomic_write_text(out / "claims.json", json.dumps(verdicts, indent=1))
+    return {
+        "report": str(out / "REPORT.md"),
+        "figures": figures,
+        "episodes": len(runs),
+        "ran": ran,
+        "wall_time": wall,
+        "text": text,
+    }
+
+
+def add_subcommand(subparsers) -> None:
+    """``xauv reproduce [--out DIR] [--jobs N] [--quick]``."""
+    p = subparsers.add_parser("reproduce", help="reproduce Section 4 on three plants: figures and a report")
+    p.add_argument("--out", default=DEFAULT_OUT, help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="parallel processes (default: the number of cores, %(default)s)",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help=f"{QUICK_TIME_LIMIT:.0f} s horizon and coarse sweeps (CI)"
+    )
+    p.set_defaults(func=_cli)
+
+
+def _cli(args) -> int:
+    result = reproduce(args.out, jobs=args.jobs, quick=args.quick)
+    verdicts = [c["confirmed"] for c in json.loads((pathlib.Path(args.out) / "claims.json").read_text())]
+    print(
+        f"{result['episodes']} episodes ({result['ran']} run, the rest cached) in {result['wall_time']:.1f} s"
+    )
+    print(
+        f"report:  {result['report']}  ({sum(verdicts)} of {len(verdicts)} claims of Section 4 confirmed on the paper ODE)"
+    )
+    print(f"figures: {pathlib.Path(args.out) / 'figures'} ({len(result['figures'])} PNG files)")
+    return 0
