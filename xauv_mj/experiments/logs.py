@@ -120,14 +120,16 @@ def _json_default(v):
 
 
 class EpisodeRecorder:
-    """Preallocated per-step storage of a log's rows, grown if an episode runs longer than planned."""
+    """Preallocated per-step storage of a log's rows, grown if an episode runs longer than planned.
+
+    The controller's diagnostics are named floats; the names of the first row become columns.
+    """
 
     def __init__(self, n_max: int, free: bool):
         self.columns = BASE_COLUMNS + (FREE_COLUMNS if free else ())
         self.free = free
-        self._width = len(self.columns) + 8  # scalar columns, then fins (4) and fins_cmd (4)
-        self._rows = np.full((n_max, self._width), np.nan)
-        self._diag_names: list[str] | None = None
+        self._rows = np.full((n_max, len(self.columns) + 8), np.nan)  # then fins (4) and fins_cmd (4)
+        self._diag_names: tuple[str, ...] = ()
         self._diag = np.full((n_max, 0), np.nan)
         self.n = 0
 
@@ -140,38 +142,32 @@ class EpisodeRecorder:
         self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
         self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
 
-    def _start_diagnostics(self, diag: Mapping[str, Any]) -> None:
-        names = []
-        for key, value in diag.items():
-            size = np.size(value)
-            names.extend([key] if size == 1 else [f"{key}_{i}" for i in range(size)])
-        self._diag_names = names
-        self._diag = np.full((self.n_max, len(names)), np.nan)
-
     def record(
         self,
         row: Sequence[float],
         fins: Sequence[float],
         fins_cmd: Sequence[float],
-        diag: Mapping[str, Any] | None,
+        diag: Mapping[str, float] | None,
     ) -> None:
         """Store one row: the scalar columns, the fin angles and the controller's diagnostics."""
+        nc = len(self.columns)
+        if len(row) != nc:
+            raise ValueError(f"a log row has {len(row)} values, expected {nc} ({self.columns}): {row!r}")
         if self.n >= self.n_max:
             self._grow()
-        values = np.concatenate([np.asarray(row, dtype=float), np.ravel(fins), np.ravel(fins_cmd)])
-        if values.shape != (self._width,):
-            raise ValueError(f"a log row has {values.size} values, expected {self._width}: {values!r}")
-        self._rows[self.n] = values
+        k = self.n
+        self._rows[k, :nc] = row
+        self._rows[k, nc : nc + 4] = fins
+        self._rows[k, nc + 4 :] = fins_cmd
         if diag:
-            if self._diag_names is None:
-                self._start_diagnostics(diag)
-            flat = np.concatenate([np.ravel(np.asarray(v, dtype=float)) for v in diag.values()])
-            if flat.shape != (len(self._diag_names),):
+            if not self._diag_names:
+                self._diag_names = tuple(diag)
+                self._diag = np.full((self.n_max, len(diag)), np.nan)
+            if tuple(diag) != self._diag_names:
                 raise ValueError(
-                    f"the diagnostics changed shape: {flat.size} values, expected "
-                    f"{len(self._diag_names)} ({self._diag_names})"
+                    f"the diagnostics changed names: {list(diag)}, expected {list(self._diag_names)}"
                 )
-            self._diag[self.n] = flat
+            self._diag[k] = list(diag.values())
         self.n += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -180,6 +176,6 @@ class EpisodeRecorder:
         out = {name: self._rows[:n, i].copy() for i, name in enumerate(self.columns)}
         out["fins"] = self._rows[:n, nc : nc + 4].copy()
         out["fins_cmd"] = self._rows[:n, nc + 4 : nc + 8].copy()
-        for i, name in enumerate(self._diag_names or ()):
+        for i, name in enumerate(self._diag_names):
             out.setdefault(name, self._diag[:n, i].copy())
         return out
