@@ -22,7 +22,7 @@ import numpy as np
 
 from xauv_mj import tasks
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import render, runner
 
 
 class _Zero:
@@ -84,8 +84,6 @@ def _fps(fn, n: int) -> tuple[float, float]:
 
 def rendering(width: int = 640, height: int = 480, frames: int = 40) -> dict:
     """Frames per second of the episode video's frames (scene, desired path, trail, fin close-up, overlay)."""
-    from xauv_mj.experiments import render
-
     env = runner.make_environment("nominal", "mujoco", time_limit=10.0)
     env.reset()
     video = render.EpisodeVideo(

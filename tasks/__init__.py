@@ -6,7 +6,7 @@ Plants:
 - ``mujoco-6dof``: MuJoCo, 6 DOF (the free variant); observations add lateral deviation, heading and roll;
 - ``paper``: the paper's own ODE, eqs. (1)-(4), with the ``mujoco`` plant's specs and observations.
 
-A plant plays the role that a domain has in dm_control's suite. Every plant has the same tasks: ``nominal``
+Every plant has the same tasks: ``nominal``
 (Section 4.2), ``case1``-``case3`` (disturbances, Section 4.3), ``case4``-``case8`` and
 ``case8_xi1`` (stuck fins, Table 2), ``stuck_sweep`` (Fig. 18, ``task_kwargs={'angle_deg': a}``)
 and ``random_start`` (seeded random start).

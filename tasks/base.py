@@ -37,6 +37,7 @@ from dm_control.rl import control
 from dm_control.utils import rewards
 from dm_env import specs
 
+from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
 from xauv_mj.vehicle.params import HullGeometry, VehicleParams
@@ -50,10 +51,8 @@ _DEG = math.pi / 180.0
 ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
 
-def default_trajectory():
+def default_trajectory() -> Sinusoid:
     """The paper's sinusoid x_d = t, z_d = 10 + sin(0.1 t) (Section 4.2)."""
-    from xauv_mj.control.trajectory import Sinusoid
-
     return Sinusoid()
 
 

@@ -95,3 +95,19 @@ def test_cli_rejects_bad_input_with_a_named_value(tmp_path, capsys):
     assert cli.main(["reproduce", "--out", str(blocker / "sub")]) == 2
     assert str(blocker / "sub") in capsys.readouterr().err
     assert not (tmp_path / "r").exists()  # nothing half-made behind the error
+
+
+def test_code_version_hashes_the_simulation_code_only():
+    from xauv_mj.experiments.reproduction.cache import _simulation_sources
+
+    names = set(_simulation_sources())
+    for name in (
+        "experiments/runner.py",
+        "experiments/logs.py",
+        "vehicle/physics.py",
+        "control/controllers.py",
+    ):
+        assert name in names, name
+    assert any(n.startswith("tasks/") for n in names) and any(n.startswith("models/") for n in names)
+    # The report, figure and claims code only read the logs: editing them keeps the cache.
+    assert not any("report" in n or "figures" in n or "claims" in n or "cli" in n for n in names)

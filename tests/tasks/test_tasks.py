@@ -66,7 +66,7 @@ def test_every_task_steps_within_its_specs(plant, task):
 
 
 @pytest.mark.parametrize("plant", ["paper", "mujoco", "mujoco-6dof"])
-def test_observation_layout_per_domain(plant):
+def test_observation_layout_per_plant(plant):
     env = _load(plant, "nominal")
     keys = list(env.observation_spec())
     base = ["time", "position", "pitch", "pitch_rate", "fin_angles", "reference"]
@@ -141,7 +141,7 @@ def test_stuck_fin_ignores_its_command(plant):
     assert fins[-1, 1] == pytest.approx(0.2, abs=0.02)
 
 
-def test_paper_domain_is_the_paper_model_with_disturbance_each_step():
+def test_paper_plant_is_the_paper_model_with_disturbance_each_step():
     """The paper plant behind dm_env equals xauv_mj.vehicle.paper_model.simulate under the same held inputs."""
     env = _load("paper", "case2", time_limit=2.0)
     action = np.array([4.0, 0.05, -0.02, 0.03, -0.04])
@@ -188,7 +188,7 @@ def test_bad_actions_raise_value_errors_naming_them():
     np.testing.assert_allclose(env.task.last_action, [6.48, 30 * _DEG, -30 * _DEG, 0.0, 0.0])
 
 
-def test_load_names_unknown_domains_tasks_and_keywords():
+def test_load_names_unknown_plants_tasks_and_keywords():
     with pytest.raises(ValueError, match="'ocean'"):
         tasks.load("ocean", "nominal")
     with pytest.raises(ValueError, match="'case9'"):
@@ -199,7 +199,7 @@ def test_load_names_unknown_domains_tasks_and_keywords():
         tasks.check_plant("mars")
 
 
-def test_registry_holds_the_paper_scenarios_on_every_domain():
+def test_registry_holds_the_paper_scenarios_on_every_plant():
     expected = {
         "nominal",
         "case1",
@@ -286,3 +286,15 @@ def test_free_tasks_show_horizontal_plane_motion():
     nu = env.physics.body_velocity()  # the gyro rates p, r of the free observation
     assert float(obs["roll_rate"]) == nu[3] and float(obs["yaw_rate"]) == nu[5]
     assert abs(float(obs["roll"])) > 0.01  # rad: the out-of-plane motion is visible in the observation
+
+
+@pytest.mark.parametrize("plant", tasks.PLANTS)
+def test_params_reach_the_plant_and_the_task(plant):
+    import dataclasses
+
+    params = dataclasses.replace(VehicleParams(), thrust_max=5.0)
+    env = tasks.load(plant, "nominal", task_kwargs={"params": params, "time_limit": 0.1})
+    assert env.task.params is params
+    assert env.action_spec().maximum[0] == 5.0
+    with pytest.raises(ValueError, match="params must be a VehicleParams"):
+        tasks.load(plant, "nominal", task_kwargs={"params": "REMUS"})

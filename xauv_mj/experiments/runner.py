@@ -171,6 +171,16 @@ def _check_run(controller: str, params: Any, control_options: Any) -> None:
         raise ValueError(f"control_options must be a ControlOptions, got {control_options!r}")
 
 
+def _policy(env, controller: str, params, control_options, policy_kwargs) -> ControllerPolicy:
+    """The controller policy for ``env``, designed with ``params`` and ``control_options`` if given."""
+    kwargs = dict(policy_kwargs or {})
+    if params is not None:
+        kwargs["params"] = params
+    if control_options is not None:
+        kwargs["options"] = control_options
+    return ControllerPolicy.for_environment(env, controller, **kwargs)
+
+
 def _episode_meta(env, task: str, controller: str, plant: str, seed, task_kwargs) -> dict[str, Any]:
     scenario = env.task.scenario
     return {
@@ -255,20 +265,15 @@ def run(
     out = ensure_writable_dir(out_dir) if out_dir is not None else None
     if video and out is None:
         raise ValueError("a video needs an output folder (out_dir)")
-    policy_kwargs = dict(policy_kwargs or {})
-    if params is not None:
-        policy_kwargs["params"] = params
-    if control_options is not None:
-        policy_kwargs["options"] = control_options
-    policy = ControllerPolicy.for_environment(env, controller, **policy_kwargs)
+    policy = _policy(env, controller, params, control_options, policy_kwargs)
     stem = name or run_name(task, controller, plant, task_kwargs)
     meta = _episode_meta(env, task, controller, plant, seed, task_kwargs)
     recording = _open_video(env, video, out / f"{stem}.mp4", controller, plant) if video else None
     recorder = EpisodeRecorder(planned_steps(env) + 1, env.task.free)
     bar, own_bar = _progress_bar(progress, env, stem)
-    on_step = recording.on_step if recording is not None else None
     t0 = time.perf_counter()
     try:
+        on_step = recording.on_step if recording is not None else None
         log = run_episode(env, policy, recorder=recorder, on_step=on_step, progress=bar)
     except BaseException as exc:
         if out is not None and recorder.n > 0:
