@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from xauv_mj.control.allocation import FinAllocator
-from xauv_mj.control.controllers import ControlOptions, Measurement, make_controller
+from xauv_mj.control.controllers import CONTROLLERS, ControlOptions, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
@@ -84,7 +84,7 @@ def errata_table() -> None:
         print(f"{label:46s} {_row(_paper_run(params=VehicleParams.as_printed()))}")
     except DivergenceError as exc:
         print(f"{label:46s} diverged: {exc}")
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
         for label, task in TABLE2.items():
             print(f"{label:46s} {_row(_paper_run(task, name))}")
@@ -125,7 +125,7 @@ def main(argv=None) -> dict:
     us = log["u_hat"]
     out = {}
 
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         c = make_controller(name)
 
         def replay(c=c):
@@ -195,7 +195,7 @@ def main(argv=None) -> dict:
     out["max_objective_diff"] = dJ
 
     print(f"control steps replayed: {n} (a {log['t'][-1]:.0f} s nominal run), median of {args.repeats}")
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         print(
             f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us"
         )

@@ -2,7 +2,7 @@
 
 Every run goes through the runner (the task suite's 'paper' plant, two RK4 steps per control step).
 Position error = Euclidean distance from (x, z) to (x_d(t), z_d(t)); steady state is t >= 50 s.
-Each 150 s run is 7500 control steps at 0.02 s; runs are shared through module-scoped fixtures.
+Each 150 s run is 7500 control steps; runs are shared through module-scoped fixtures.
 """
 
 import dataclasses
@@ -18,7 +18,7 @@ from xauv_mj.experiments import runner
 from xauv_mj.tasks import paper
 from xauv_mj.tasks.base import CONTROL_TIMESTEP
 from xauv_mj.tasks.common import make_environment
-from xauv_mj.tasks.scenarios import scenario
+from xauv_mj.tasks.scenarios import STEADY_STATE_START, scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
 
 DEG = math.pi / 180.0
@@ -62,7 +62,7 @@ def test_actuator_limits_hold_throughout(nominal):
 
 def test_velocity_estimates_after_50_s(nominal):
     for name, log in nominal.items():
-        late = log["t"] >= 50.0
+        late = log["t"] >= STEADY_STATE_START
         eu = np.abs(log["u_hat"] - log["u"])[late].max()
         ew = np.abs(log["w_hat"] - log["w"])[late].max()
         # requirement: 1 cm/s; proposed measures 0.4 / 0.6 mm/s
@@ -103,7 +103,7 @@ def test_disturbance_observers_in_closed_loop(disturbed):
     sees as disturbance too (for d_q up to 1.5e-3).
     """
     log = disturbed[1]
-    late = log["t"] >= 50.0
+    late = log["t"] >= STEADY_STATE_START
     d = np.array(
         [disturbance_case(1)(t, u, w, q) for t, u, w, q in zip(log["t"], log["u"], log["w"], log["q"])]
     )

@@ -8,6 +8,7 @@ import pytest
 from xauv_mj.experiments import runner
 from xauv_mj.experiments.logs import EpisodeLog, steady_state_statistics
 from xauv_mj.experiments.runner import Job
+from xauv_mj.tasks import CONTROL_TIMESTEP
 
 
 def test_statistics_of_a_known_error_signal():
@@ -30,7 +31,7 @@ def test_statistics_of_a_known_error_signal():
 def test_run_logs_every_signal_and_saves_npz(tmp_path):
     res = runner.run("case1", "proposed", "paper", time_limit=2.0, out_dir=tmp_path)
     log = res.log
-    n = round(2.0 / 0.02) + 1
+    n = round(2.0 / CONTROL_TIMESTEP) + 1
     for key in (
         "t",
         "x",
@@ -105,7 +106,7 @@ def test_an_interrupted_run_keeps_what_it_finished(tmp_path, monkeypatch):
     assert files == ["nominal_pid_paper.partial.npz"]
     part = EpisodeLog.load(tmp_path / files[0])
     assert part.n_steps == 30 and part.meta["complete"] is False
-    assert part["t"][-1] == pytest.approx(29 * 0.02)
+    assert part["t"][-1] == pytest.approx(29 * CONTROL_TIMESTEP)
 
 
 def test_batch_writes_summary_after_each_episode_and_resumes(tmp_path):
