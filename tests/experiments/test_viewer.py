@@ -124,11 +124,13 @@ def test_viewer_opens_under_xvfb_and_shows_the_vehicle(tmp_path):
             stderr=subprocess.PIPE,
             text=True,
         )
-        best = 0
-        while run.poll() is None:
+        best, deadline = 0, time.monotonic() + 120  # 8 s of simulation; the rest is start-up under load
+        while run.poll() is None and time.monotonic() < deadline:
             best = max(best, _hull_pixels(_read_xwd(screen)))
             time.sleep(0.25)
-        out, err = run.communicate()
+        if run.poll() is None:
+            run.kill()
+        out, err = run.communicate(timeout=30)
         assert run.returncode == 0, err
         assert "viewed 8.0 s of simulated time" in out
         # At the viewer's 6 m the 1.33 m hull spans a hundred pixels or more of the window.

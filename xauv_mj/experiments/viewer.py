@@ -12,6 +12,7 @@ import dataclasses
 import math
 import os
 import sys
+import threading
 import time
 from collections.abc import Callable, Mapping
 
@@ -27,6 +28,7 @@ _PATH_RGBA = np.array([0.2, 1.0, 0.3, 1.0], dtype=np.float32)  # the desired pat
 _PATH_WIDTH = 3.0  # pixels
 _PATH_WINDOW = 15.0  # (Seconds of the reference, metres at 1 m/s) drawn behind and ahead of now
 _PATH_SPACING = 0.5  # (Seconds) between the path's points
+_UI_THREAD_TIMEOUT = 10.0  # (Seconds) to wait for the viewer's thread after closing it
 _CAMERA_DISTANCE = 6.0  # (Meters) from the hull: the vehicle and a few metres of path in view
 
 
@@ -86,9 +88,9 @@ def _shown_physics(env):
     """The MuJoCo physics the viewer shows, and a function that poses it after a step."""
     if isinstance(env.physics, dm_mujoco.Physics):
         return env.physics, lambda: None
-    from xauv_mj.experiments.render import _Puppet
+    from xauv_mj.experiments.render import Puppet
 
-    puppet = _Puppet(env.task.scenario)
+    puppet = Puppet(env.task.scenario)
     return puppet.physics, lambda: puppet.pose(env.physics)
 
 
@@ -128,7 +130,9 @@ def view(
     model, data = shown.model.ptr, shown.data.ptr
     timestep = env.reset()
     pose()
+    before = set(threading.enumerate())
     handle = launch(model, data, show_left_ui=False, show_right_ui=False)
+    ui_threads = set(threading.enumerate()) - before
     steps, start = 0, time.monotonic()
     try:
         with handle.lock():
@@ -146,6 +150,10 @@ def view(
                 time.sleep(ahead)  # hold the simulation to real time times ``speed``
     finally:
         handle.close()
+        # The viewer draws in a thread of its own. Leaving while it still swaps buffers races
+        # GLFW's teardown at interpreter exit (an X error, then a hung process): wait for it.
+        for thread in ui_threads:
+            thread.join(timeout=_UI_THREAD_TIMEOUT)
     return ViewSummary(steps, float(env.physics.time()), time.monotonic() - start)
 
 
