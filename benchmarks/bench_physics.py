@@ -1,7 +1,7 @@
 """Cost of one physics step: bare mj_step against the full hydrodynamic step, same model.
 
 Run: ``python benchmarks/bench_physics.py``. Prints microseconds per physics step for both
-configurations and the ratio full / bare (issue target: <= 4x). "full" is one step(n) call;
+variants and the ratio full / bare (issue target: <= 4x). "full" is one step(n) call;
 "per ctrl" calls step(4) once per 0.02 s control step with set_control in between, as
 dm_control's Environment does, and includes each call's fixed cost. Both runs start from the same
 cruising state with the same controls; the bare run has no hydrodynamics, so it drifts away from
@@ -16,10 +16,10 @@ import time
 import mujoco
 
 from xauv_mj.vehicle.disturbances import case2
-from xauv_mj.vehicle.physics import CONFIGS, load_physics
+from xauv_mj.vehicle.physics import VARIANTS, load_physics
 
 _START = [0.0, 10.0, 0.05, 1.5, 0.05, 0.01]  # [x, z, theta, u, w, q], paper frame
-_CONTROL = (3.0, [-0.1, 0.1, -0.1, 0.1])  # thrust N, fins rad
+_CONTROL = [3.0, -0.1, 0.1, -0.1, 0.1]  # thrust N, fins rad
 
 
 def _best_of(fn, repeats: int) -> float:
@@ -29,31 +29,30 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
-def bench(config: str, n: int, repeats: int, **kwargs) -> tuple[float, float, float]:
-    """(bare, full, full with step(4) per control step) in us per physics step for ``config``."""
-    physics = load_physics(config, **kwargs)
+def bench(variant: str, n: int, repeats: int, **kwargs) -> tuple[float, float, float]:
+    """(bare, full, full with step(4) per control step) in us per physics step for ``variant``."""
+    physics = load_physics(variant, **kwargs)
     m, d = physics.model.ptr, physics.data.ptr
 
     def bare() -> float:
         physics.set_planar_state(_START)
-        physics.set_control(*_CONTROL)
+        physics.set_control(_CONTROL)
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, n)
         return (time.perf_counter() - t0) / n * 1e6
 
     def full() -> float:
         physics.set_planar_state(_START)
-        physics.set_control(*_CONTROL)
+        physics.set_control(_CONTROL)
         t0 = time.perf_counter()
         physics.step(n)
         return (time.perf_counter() - t0) / n * 1e6
 
     def per_control() -> float:
         physics.set_planar_state(_START)
-        thrust, fins = _CONTROL
         t0 = time.perf_counter()
         for _ in range(n // 4):
-            physics.set_control(thrust, fins)
+            physics.set_control(_CONTROL)
             physics.step(4)
         return (time.perf_counter() - t0) / (4 * (n // 4)) * 1e6
 
@@ -64,16 +63,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-n", type=int, default=20000, help="physics steps per timing run")
     ap.add_argument("--repeats", type=int, default=5, help="timing runs; the fastest is reported")
-    ap.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=CONFIGS)
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     args = ap.parse_args()
     print(f"mujoco {mujoco.__version__}; {args.n} steps, best of {args.repeats}")
-    print(
-        f"{'configuration':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}"
-    )
-    for config in args.configs:
+    print(f"{'variant':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}")
+    for variant in args.variants:
         for label, kw in (("", {}), (" + case-2 disturbance", {"disturbance": case2})):
-            b, f, c = bench(config, args.n, args.repeats, **kw)
-            print(f"{config + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f} {c:9.2f} {c / b:6.2f}")
+            b, f, c = bench(variant, args.n, args.repeats, **kw)
+            print(f"{variant + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f} {c:9.2f} {c / b:6.2f}")
 
 
 if __name__ == "__main__":

@@ -33,7 +33,6 @@ import math
 from typing import Any
 
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_env import specs
 
@@ -88,7 +87,6 @@ class TrackingTask(control.Task):
             (5,), np.float64, np.array(lo), np.array(hi), name="\t".join(ACTION_NAMES)
         )
         self.last_action = [0.0] * 5
-        self._ctrl = None  # MuJoCo's data.ctrl, set per episode
         self._ref_memo = (math.nan, (math.nan, math.nan))  # (t, reference at t)
 
     @property
@@ -113,7 +111,6 @@ class TrackingTask(control.Task):
         physics.set_stuck_fins(self.scenario.stuck_fin_map)
         physics.set_planar_state(self.initial_state())
         self.last_action = [0.0] * 5
-        self._ctrl = physics.data.ctrl if isinstance(physics, dm_mujoco.Physics) else None
 
     def before_step(self, action, physics) -> None:
         """Check the action by name and shape, clip it to the ctrlrange, send it to the actuators."""
@@ -136,10 +133,7 @@ class TrackingTask(control.Task):
                 raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {v!r} in {vals!r}")
             vals[i] = lo[i] if v < lo[i] else hi[i] if v > hi[i] else v
         self.last_action = vals
-        if self._ctrl is not None:
-            self._ctrl[:] = vals  # MuJoCo: checked above, so straight into data.ctrl (the actuator order)
-        else:
-            physics.set_control(vals[0], vals[1:])
+        physics.set_control(vals)
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""
@@ -154,7 +148,7 @@ class TrackingTask(control.Task):
     def _readout(self, physics):
         """(t, (x, y, z), (x_d, z_d)) of the current state."""
         t = physics.time()
-        return t, physics.position_tuple(), self.reference(t)
+        return t, physics.inertial_position(), self.reference(t)
 
     def get_observation(self, physics) -> collections.OrderedDict:
         t, (x, y, z), (x_d, z_d) = self._readout(physics)

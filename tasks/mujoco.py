@@ -7,22 +7,20 @@ from dm_control.utils import containers
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.physics import load_physics
 
 SUITE = containers.TaggedTasks()
-CONFIG = "planar"
+VARIANT = "planar"
 
 
-def make_physics(scenario: Scenario, config: str = CONFIG):
+def make_physics(scenario: Scenario, variant: str = VARIANT):
     """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step."""
-    from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
-    from xauv_mj.vehicle.physics import load_physics
-
     return load_physics(
-        config,
+        variant,
         params=VehicleParams(),
         lateral=LateralParams(),
         fins=FinGeometry(),
-        actuators=ActuatorParams(),
         disturbance=disturbance_case(scenario.disturbance_case),
         stuck_fins=scenario.stuck_fin_map or None,
     )

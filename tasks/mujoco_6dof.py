@@ -9,12 +9,12 @@ from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
 
 SUITE = containers.TaggedTasks()
-CONFIG = "free"
+VARIANT = "free"
 
 
 def make_physics(scenario: Scenario):
     """6-DOF MuJoCo physics for ``scenario``."""
-    return mujoco.make_physics(scenario, config=CONFIG)
+    return mujoco.make_physics(scenario, variant=VARIANT)
 
 
 register_tasks(SUITE, make_physics, free=True)

@@ -282,7 +282,7 @@ def test_free_tasks_show_horizontal_plane_motion():
     obs = steps[-1].observation
     roll, _, yaw = env.physics.attitude()
     assert float(obs["roll"]) == roll and float(obs["heading"]) == yaw
-    assert float(obs["lateral"]) == env.physics.position()[1]
+    assert float(obs["lateral"]) == env.physics.inertial_position()[1]
     nu = env.physics.body_velocity()  # the gyro rates p, r of the free observation
     assert float(obs["roll_rate"]) == nu[3] and float(obs["yaw_rate"]) == nu[5]
     assert abs(float(obs["roll"])) > 0.01  # rad: the out-of-plane motion is visible in the observation

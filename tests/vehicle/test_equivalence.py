@@ -15,7 +15,9 @@ import pytest
 from xauv_mj.vehicle.disturbances import case2, no_disturbance
 from xauv_mj.vehicle.paper_model import PaperModel, simulate
 from xauv_mj.vehicle.params import VehicleParams
-from xauv_mj.vehicle.physics import DEFAULT_TIMESTEP, load_physics
+from xauv_mj.vehicle.physics import load_physics
+
+XML_TIMESTEP = load_physics("planar").timestep()  # (Seconds) models/xauv.xml's physics step
 
 DEG = math.pi / 180
 CONTROL_DT = 0.02  # s, the project's control step
@@ -53,7 +55,7 @@ def run_mujoco(inputs, disturbance, state0, timestep, paper_coupling=True):
     out = [ph.planar_state()]
     for k in range(int(round(T_FINAL / CONTROL_DT))):
         thrust, fins = inputs(k * CONTROL_DT, out[-1])
-        ph.set_control(thrust, fins)
+        ph.set_control([thrust, *fins])
         ph.step(n_sub)
         out.append(ph.planar_state())
     assert ph.data.warning.number.sum() == 0
@@ -84,7 +86,7 @@ def errors(states, ref):
 def test_matches_paper_model(name):
     inputs, disturbance, state0 = CASES[name]
     ref = reference(name)
-    pos, pitch = errors(run_mujoco(inputs, disturbance, state0, DEFAULT_TIMESTEP), ref)
+    pos, pitch = errors(run_mujoco(inputs, disturbance, state0, XML_TIMESTEP), ref)
     # The issue's tolerance.
     assert pos <= 0.01 and pitch <= 0.2
     # Regression bound, 5x the values measured when this test was written (module docstring).
@@ -124,6 +126,6 @@ def test_rigid_coupling_effect_is_measured():
     """
     inputs, disturbance, state0 = CASES["zig-zag"]
     pos, pitch = errors(
-        run_mujoco(inputs, disturbance, state0, DEFAULT_TIMESTEP, paper_coupling=False), reference("zig-zag")
+        run_mujoco(inputs, disturbance, state0, XML_TIMESTEP, paper_coupling=False), reference("zig-zag")
     )
     assert 0.05 < pos < 1.0 and 0.5 < pitch < 5.0

@@ -1,4 +1,4 @@
-"""The MJCF vehicle: names, limits, mass properties (Table 1), fins, cameras and both configurations."""
+"""The MJCF vehicle: names, limits, mass properties (Table 1), fins, sensors, keyframes, both variants."""
 
 import math
 
@@ -7,13 +7,22 @@ import numpy as np
 import pytest
 
 from xauv_mj.vehicle import frames
-from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
-from xauv_mj.vehicle.physics import ACTUATOR_NAMES, build_spec, load_physics, model_dir, scene_path
+from xauv_mj.vehicle.hull_mesh import write_obj
+from xauv_mj.vehicle.params import FinGeometry, HullGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.physics import (
+    ACTUATOR_NAMES,
+    FIN_NAMES,
+    KEYFRAME,
+    build_spec,
+    load_physics,
+    model_dir,
+    scene_path,
+)
 
 P = VehicleParams()
 L = LateralParams()
 F = FinGeometry()
-A = ActuatorParams()
+R_ROOT = 0.046  # (Meters) fin root radius on the hull, Prestero 2001 (docs/vehicle.md)
 DEG = math.pi / 180
 
 
@@ -61,9 +70,9 @@ def test_every_element_is_named(free):
             assert mujoco.mj_id2name(m, objtype, i), (objtype, i)
 
 
-@pytest.mark.parametrize("config", ["planar", "free"])
-def test_actuators_joints_sites(config):
-    m = load_physics(config).model.ptr
+@pytest.mark.parametrize("variant", ["planar", "free"])
+def test_actuators_joints_sites(variant):
+    m = load_physics(variant).model.ptr
     assert [m.actuator(i).name for i in range(m.nu)] == list(ACTUATOR_NAMES)
     np.testing.assert_allclose(m.actuator_ctrlrange[0], [-6.48, 6.48], atol=0)
     for i in range(1, 5):
@@ -116,7 +125,6 @@ def test_mass_properties_table1(free, planar):
     assert Mp[1, 2] == pytest.approx(0.0, abs=1e-12)
     # Weight is Table 1's W exactly.
     assert -m.opt.gravity[2] * P.m == pytest.approx(P.W, abs=1e-9)
-    assert m.body_mass[m.body("fin1").id] == pytest.approx(A.fin_mass, abs=0)
 
 
 def test_fin_placement_and_hinge_signs(free):
@@ -127,10 +135,10 @@ def test_fin_placement_and_hinge_signs(free):
         name = f"fin{i + 1}"
         j = m.joint(name).id
         b = m.body(name).id
-        # Hinge post at x = -0.638 m on the hull surface (r_root), at phi_i.
+        # Hinge post at x = -0.638 m on the hull surface (R_ROOT), at phi_i of the force model.
         np.testing.assert_allclose(
             d.xanchor[j] - d.xpos[hull],
-            frames.flip(F.x_hinge * np.eye(3)[0] + F.r_root * F.radial(i)),
+            frames.flip(F.x_hinge * np.eye(3)[0] + R_ROOT * F.radial(i)),
             atol=1e-12,
         )
         # Hinge axis sigma_i * e_r: positive deflection pushes along sigma_i t_i (vehicle.md).
@@ -143,34 +151,68 @@ def test_fin_placement_and_hinge_signs(free):
         )
 
 
-def test_xml_defaults_match_params(free):
-    """xauv.xml's own numbers equal what load_physics sets from params (the file is not stale)."""
+def test_xml_numbers_are_the_simulated_ones(free):
+    """What the XML gives (fins, servos, timestep) is simulated as written; what params.py gives
+    (hull mass properties, gravity, limits) has no copy in the XML."""
     raw = mujoco.MjModel.from_xml_path(str(scene_path()))
     built = free.model.ptr
-    # The XML carries 6-digit values; 1e-5 relative covers that rounding.
-    np.testing.assert_allclose(raw.body_mass, built.body_mass, rtol=1e-5)
-    np.testing.assert_allclose(raw.body_ipos, built.body_ipos, rtol=1e-4, atol=1e-8)
-    np.testing.assert_allclose(raw.body_inertia, built.body_inertia, rtol=1e-4)
-    np.testing.assert_allclose(raw.body_pos, built.body_pos, atol=1e-7)
-    np.testing.assert_allclose(np.abs(raw.body_quat), np.abs(built.body_quat), atol=1e-8)
-    np.testing.assert_allclose(raw.jnt_axis, built.jnt_axis, atol=0)
-    np.testing.assert_allclose(raw.actuator_gainprm[:, :3], built.actuator_gainprm[:, :3], rtol=1e-9)
-    np.testing.assert_allclose(raw.actuator_biasprm[:, :3], built.actuator_biasprm[:, :3], rtol=1e-9)
-    np.testing.assert_allclose(raw.actuator_ctrlrange, built.actuator_ctrlrange, atol=1e-10)
-    np.testing.assert_allclose(raw.opt.gravity, built.opt.gravity, rtol=1e-9)
+    fins = [built.body(name).id for name in FIN_NAMES]
+    for field in ("body_mass", "body_pos", "body_quat", "body_ipos", "body_inertia"):
+        np.testing.assert_array_equal(getattr(raw, field)[fins], getattr(built, field)[fins], field)
+    np.testing.assert_array_equal(raw.jnt_axis, built.jnt_axis)
+    np.testing.assert_array_equal(raw.actuator_gainprm, built.actuator_gainprm)
+    np.testing.assert_array_equal(raw.actuator_biasprm, built.actuator_biasprm)
     assert raw.opt.timestep == built.opt.timestep == 0.005
+    # No second copy of Table 1: no limits, no hull inertial, MuJoCo's default gravity.
+    assert not raw.actuator_ctrllimited.any() and not raw.jnt_limited[1:].any()
+    assert raw.body_mass[raw.body("hull").id] != pytest.approx(
+        built.body_mass[built.body("hull").id], rel=1e-3
+    )
+    np.testing.assert_array_equal(raw.opt.gravity, [0.0, 0.0, -9.81])
+
+
+def test_fin_root_on_hull_surface():
+    """The XML's hinge posts sit on the Myring hull at x_hinge (1 mm: the profile's tail curve)."""
+    h = HullGeometry()
+    assert float(h.radius(h.x_nose - F.x_hinge)) == pytest.approx(R_ROOT, abs=1e-3)
+
+
+@pytest.mark.parametrize("variant", ["planar", "free"])
+def test_keyframe_is_rest_at_10_m(variant):
+    ph = load_physics(variant)
+    ph.reset(keyframe_id=ph.model.name2id(KEYFRAME, "key"))
+    np.testing.assert_allclose(ph.planar_state(), [0.0, 10.0, 0.0, 0.0, 0.0, 0.0], atol=0)
+    np.testing.assert_allclose(ph.fin_angles(), 0.0, atol=0)
+
+
+def test_sensors_read_the_state():
+    """gyro, framequat, velocimeter and fin jointpos agree with the read-outs after a step."""
+    ph = load_physics("free")
+    ph.set_planar_state([0.0, 10.0, 0.1, 1.2, 0.05, 0.02])
+    ph.set_control([3.0, 0.1, -0.1, 0.2, -0.2])
+    ph.step(4)
+    sensors = ph.named.data.sensordata
+    nu = ph.body_velocity()
+    # Sensors are MuJoCo's own computation from the same state; 1e-12 covers its roundings.
+    np.testing.assert_allclose(frames.flip(sensors["gyro"]), nu[3:], atol=1e-12)
+    np.testing.assert_allclose(sensors["orientation"], ph.data.qpos[3:7], atol=1e-12)
+    np.testing.assert_allclose([sensors[name][0] for name in FIN_NAMES], ph.fin_angles(), atol=0)
+    # The DVL sits off the CB: v_dvl = v + omega x r (hull axes).
+    r = ph.named.model.site_pos["dvl"]
+    v_mj = np.array(frames.flip(nu[:3])) + np.cross(frames.flip(nu[3:]), r)
+    np.testing.assert_allclose(sensors["dvl"], v_mj, atol=1e-12)
 
 
 def test_servo_bandwidth():
-    """The fin servo's natural frequency and damping ratio stated in ActuatorParams."""
+    """The fin servo's natural frequency and damping ratio stated in models/xauv.xml."""
     ph = load_physics("planar")
     m = ph.model.ptr
     M = _full_M(ph)
-    I = M[3, 3]
+    hinge_inertia = M[3, 3]
     kp = m.actuator_gainprm[1, 0]
     kv = -m.actuator_biasprm[1, 2]
-    assert math.sqrt(kp / I) == pytest.approx(60.0, rel=0.01)
-    assert kv / (2 * math.sqrt(kp * I)) == pytest.approx(1.0, abs=0.02)
+    assert math.sqrt(kp / hinge_inertia) == pytest.approx(60.0, rel=0.01)
+    assert kv / (2 * math.sqrt(kp * hinge_inertia)) == pytest.approx(1.0, abs=0.02)
 
 
 def test_scene_cameras_light_water(free):
@@ -213,3 +255,9 @@ def test_hull_mesh_is_remus100():
 def test_build_spec_rejects_bad_timestep():
     with pytest.raises(ValueError, match="-0.1"):
         build_spec("planar", timestep=-0.1)
+
+
+def test_hull_mesh_regenerates_the_asset(tmp_path):
+    """``python -m xauv_mj.vehicle.hull_mesh OUT`` writes the committed models/assets/hull.obj."""
+    out = write_obj(tmp_path / "hull.obj")
+    assert out.read_text() == (model_dir() / "assets" / "hull.obj").read_text()

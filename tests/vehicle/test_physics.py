@@ -11,9 +11,9 @@ from dm_control.suite import base
 from xauv_mj.errors import DivergenceError
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.disturbances import case2
-from xauv_mj.vehicle.hydrodynamics import fin_wrench_matrix
-from xauv_mj.vehicle.paper_model import fin_force_moment
-from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.hydrodynamics import body_loads, fin_wrench_matrix
+from xauv_mj.vehicle.paper_model import f_q, f_u, f_w, fin_force_moment
+from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 from xauv_mj.vehicle.physics import load_physics
 
 P = VehicleParams()
@@ -42,7 +42,7 @@ def _body_accel(ph, th, R):
     """Paper body-frame acceleration (udot, ..., rdot) of the last step from rest, with the
     attitude (theta or xmat) the step started from."""
     qacc = ph.data.qacc
-    if ph.config == "planar":
+    if ph.variant == "planar":
         c, s = math.cos(th), math.sin(th)
         return np.array([c * qacc[0] - s * qacc[1], 0.0, s * qacc[0] + c * qacc[1], 0.0, qacc[2], 0.0])
     return np.concatenate([frames.flip(R.T @ qacc[0:3]), frames.flip(qacc[3:6])])
@@ -60,11 +60,11 @@ def _push(ph, wrench_paper):
     d.xfrc_applied[hull, 3:] = t - np.cross(arm, f)
 
 
-def _accel_response(config, paper_coupling, wrench, set_state):
+def _accel_response(variant, paper_coupling, wrench, set_state):
     """Body acceleration caused by ``wrench`` alone (difference of two identical steps)."""
     out = []
     for w in (np.zeros(6), np.asarray(wrench, float)):
-        ph = load_physics(config, ideal_fins=True, paper_coupling=paper_coupling)
+        ph = load_physics(variant, ideal_fins=True, paper_coupling=paper_coupling)
         set_state(ph)
         _push(ph, w)
         th, R = float(ph.data.qpos[2]), ph.data.xmat[ph.model.body("hull").id].reshape(3, 3).copy()
@@ -131,7 +131,7 @@ def test_heave_dominated_manoeuvre_stays_stable():
     """1e5 steps of strongly forced heave; the heave added mass (35.5 kg) exceeds the rigid mass."""
     ph = load_physics("planar", disturbance=lambda t, u, w, q: (0.0, 0.6 * math.sin(1.5 * t), 0.0))
     ph.set_planar_state([0.0, 20.0, 0.0, 0.2, 1.5, 0.0])
-    ph.set_control(0.0, [0.0] * 4)
+    ph.set_control([0.0] * 5)
     w_max = 0.0
     for _ in range(100):
         ph.step(1000)
@@ -162,11 +162,11 @@ def test_zg_gives_pitch_restoring_moment():
     ph.step(1)
     # Eq. (2): (I_yy - M_qdot) qdot = -(z_g W - z_b B) sin(theta).
     assert ph.data.qacc[2] == pytest.approx(-(P.z_g * P.W - P.z_b * P.B) * math.sin(theta) / P.I_q, rel=1e-9)
-    for config in ("planar", "free"):
-        ph = load_physics(config)
+    for variant in ("planar", "free"):
+        ph = load_physics(variant)
         ph.set_planar_state([0.0, 10.0, -theta, 0.0, 0.0, 0.0])
         ph.step(200)
-        assert ph.pitch_rate() > 0.0 and ph.pitch() > -theta, config  # nose-down -> back up
+        assert ph.pitch_rate() > 0.0 and ph.pitch() > -theta, variant  # nose-down -> back up
 
 
 def test_fin_wrench_matrix_modes():
@@ -205,7 +205,7 @@ def test_free_fin_modes(ideal):
     }.items():
         ph = load_physics("free", ideal_fins=ideal)
         ph.set_planar_state([0.0, 10.0, 0.0, 1.5, 0.0, 0.0])
-        ph.set_control(0.0, 0.1 * np.array(pattern, float))
+        ph.set_control([0.0, *(0.1 * np.array(pattern, float))])
         ph.step(100)
         out[name] = ph.body_velocity()
     u, v, w, p, q, r = range(6)
@@ -226,7 +226,7 @@ def test_free_fin_modes(ideal):
 def test_stuck_fin_holds_and_couples_into_roll_and_yaw():
     ph = load_physics("free", stuck_fins={1: 0.2})
     ph.set_planar_state([0.0, 10.0, 0.0, 1.5, 0.0, 0.0])
-    ph.set_control(0.0, [0.0, 0.0, 0.0, 0.0])
+    ph.set_control([0.0, 0.0, 0.0, 0.0, 0.0])
     ph.step(40)  # 0.2 s, a sixth of the roll period 2 pi sqrt((I_xx - K_pdot) / (z_g W)) = 1.3 s
     angles = ph.fin_angles()
     assert angles[0] == 0.2  # held exactly, whatever the command
@@ -238,7 +238,7 @@ def test_stuck_fin_holds_and_couples_into_roll_and_yaw():
     assert nu[1] > 0.002 and nu[3] < -0.05 and nu[5] < -0.01
     assert nu[2] < -0.01 and nu[4] < -0.01
     ph.set_stuck_fins({})
-    ph.set_control(0.0, [0.1, 0.0, 0.0, 0.0])
+    ph.set_control([0.0, 0.1, 0.0, 0.0, 0.0])
     ph.step(200)
     assert ph.fin_angles()[0] == pytest.approx(0.1, abs=1e-3)
 
@@ -246,7 +246,7 @@ def test_stuck_fin_holds_and_couples_into_roll_and_yaw():
 def test_ideal_fins_follow_clipped_commands():
     ph = load_physics("planar", ideal_fins=True)
     ph.set_planar_state([0.0, 10.0, 0.0, 1.0, 0.0, 0.0])
-    ph.set_control(1.0, [0.1, -0.2, 1.0, -1.0])
+    ph.set_control([1.0, 0.1, -0.2, 1.0, -1.0])
     ph.step(1)
     np.testing.assert_allclose(ph.fin_angles(), [0.1, -0.2, 30 * DEG, -30 * DEG], atol=0)
 
@@ -254,12 +254,13 @@ def test_ideal_fins_follow_clipped_commands():
 def test_servo_fins_lag_then_settle():
     ph = load_physics("planar")
     ph.set_planar_state([0.0, 10.0, 0.0, 1.0, 0.0, 0.0])
-    ph.set_control(0.0, [0.1, 0.1, 0.1, 0.1])
+    ph.set_control([0.0, 0.1, 0.1, 0.1, 0.1])
     ph.step(4)  # 0.02 s
     # A critically damped servo at omega_n = sqrt(kp / I) reaches 1 - (1 + w t) exp(-w t) of a step
     # (0.34 at 60 rad/s after 0.02 s); 0.005 rad covers zeta = 0.99 and the discrete 0.005 s step.
-    a = ActuatorParams()
-    w_n = math.sqrt(a.fin_servo_kp / (a.fin_mass * FinGeometry().chord ** 2 * (1 + 0.12**2) / 12))
+    # kp and the hinge inertia I (MuJoCo's dof_M0, the mass matrix diagonal) are the XML's.
+    kp = ph.named.model.actuator_gainprm["fin1", 0]
+    w_n = math.sqrt(kp / ph.model.dof_M0[ph.named.model.jnt_dofadr["fin1"]])
     expected = 0.1 * (1 - (1 + w_n * 0.02) * math.exp(-w_n * 0.02))
     np.testing.assert_allclose(ph.fin_angles(), expected, atol=5e-3)
     ph.step(100)  # 0.52 s
@@ -270,7 +271,7 @@ def test_fin_lift_uses_measured_angle():
     """With a slow servo the heave force follows the fin, not the command (paper-frame Z)."""
     ph = load_physics("planar", paper_coupling=True)
     ph.set_planar_state([0.0, 10.0, 0.0, 1.0, 0.0, 0.0])
-    ph.set_control(0.0, [-0.2, 0.2, -0.2, 0.2])
+    ph.set_control([0.0, -0.2, 0.2, -0.2, 0.2])
     ph.step(1)
     # First step: fins still at 0 -> only the statics act on heave.
     assert ph.data.qacc[1] == pytest.approx((P.W - P.B) / P.m_w + P.Z_uw * 0.0, rel=1e-9)
@@ -294,7 +295,7 @@ def test_disturbance_forces_are_accelerations():
 
 
 @pytest.mark.parametrize(
-    "config, kwargs",
+    "variant, kwargs",
     [
         ("planar", {}),
         ("free", {}),
@@ -303,10 +304,10 @@ def test_disturbance_forces_are_accelerations():
         ("planar", {"disturbance": case2}),
     ],
 )
-def test_random_controls_are_robust(config, kwargs):
+def test_random_controls_are_robust(variant, kwargs):
     """10 s of random controls within ctrlrange: finite state, no MuJoCo warning."""
     rng = np.random.default_rng(7)
-    ph = load_physics(config, **kwargs)
+    ph = load_physics(variant, **kwargs)
     lo, hi = ph.model.ptr.actuator_ctrlrange.T
     ph.set_planar_state([0.0, 10.0, 0.0, rng.uniform(0.0, 2.0), 0.0, 0.0])
     for _ in range(500):
@@ -329,11 +330,11 @@ def test_bad_input_names_the_value():
         load_physics("planar", stuck_fins={1: 0.6})
     ph = load_physics("planar")
     with pytest.raises(ValueError, match="nan"):
-        ph.set_control(float("nan"), [0.0] * 4)
+        ph.set_control([float("nan"), 0.0, 0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="inf"):
-        ph.set_control(1.0, [0.0, 0.0, float("inf"), 0.0])
-    with pytest.raises(ValueError, match="four angles"):
-        ph.set_control(1.0, [0.0, 0.0, 0.0])
+        ph.set_control([1.0, 0.0, 0.0, float("inf"), 0.0])
+    with pytest.raises(ValueError, match="shape"):
+        ph.set_control([1.0, 0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="nan"):
         ph.set_control([0.0, 0.0, float("nan"), 0.0, 0.0])
     with pytest.raises(ValueError, match="nan"):
@@ -389,7 +390,7 @@ def test_runs_under_dm_control_environment():
 def test_copy_keeps_hydrodynamics():
     ph = load_physics("planar", disturbance=case2, stuck_fins={3: 0.1})
     ph.set_planar_state([0.0, 10.0, 0.0, 1.0, 0.0, 0.0])
-    ph.set_control(2.0, [0.1, 0.1, 0.1, 0.1])
+    ph.set_control([2.0, 0.1, 0.1, 0.1, 0.1])
     ph.step(10)
     twin = ph.copy()
     ph.step(100)
@@ -402,13 +403,14 @@ def test_read_outs_planar_and_free_agree():
     """The free vehicle kept in the vertical plane reproduces the planar one (no propeller torque)."""
     lat = LateralParams(prop_roll_torque=0.0)
     out = []
-    for config in ("planar", "free"):
-        ph = load_physics(config, lateral=lat, ideal_fins=True)
+    for variant in ("planar", "free"):
+        ph = load_physics(variant, lateral=lat, ideal_fins=True)
         ph.set_planar_state([0.0, 10.0, 0.05, 1.2, 0.02, 0.0])
         for k in range(500):
-            ph.set_control(4.0, 0.1 * np.array([-1, 1, -1, 1]) * (1 if (k // 100) % 2 else -1))
+            sign = 1 if (k // 100) % 2 else -1
+            ph.set_control([4.0, *(0.1 * sign * np.array([-1, 1, -1, 1]))])
             ph.step(4)
-        out.append((ph.planar_state(), ph.position(), ph.attitude(), ph.body_velocity()))
+        out.append((ph.planar_state(), ph.inertial_position(), ph.attitude(), ph.body_velocity()))
     # Same equations in other coordinates: agreement to rounding over 10 s.
     np.testing.assert_allclose(out[0][0], out[1][0], atol=1e-8)
     np.testing.assert_allclose(out[1][1][1], 0.0, atol=1e-8)
@@ -419,44 +421,26 @@ def test_read_outs_planar_and_free_agree():
 @pytest.mark.parametrize("params", [VehicleParams(), VehicleParams.as_printed()])
 def test_loads_share_eq2_with_paper_model(params):
     """The loads MuJoCo gets are eq. (3)'s numerators minus what the rigid body supplies."""
-    from xauv_mj.vehicle.hydrodynamics import vertical_plane_loads
-    from xauv_mj.vehicle.paper_model import f_q, f_u, f_w
-
     p = params
+    G = fin_wrench_matrix(p, FinGeometry())
     rng = np.random.default_rng(3)
     for _ in range(20):
         th, u, w, q = rng.uniform(-0.5, 0.5), rng.uniform(-2, 2), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)
         fins = rng.uniform(-0.5, 0.5, 4)
-        X, Z, M = vertical_plane_loads(p, th, u, w, q, fins)
-        tw, tq = fin_force_moment(p, u, fins)
         s, c = math.sin(th), math.cos(th)
+        up = np.array([s, 0.0, -c])  # the world's up in paper body axes at pitch theta
+        X, _, Z, _, M, _ = body_loads(p, L, G, np.array([u, 0.0, w, 0.0, q, 0.0]), up, fins, thrust=0.0)
+        tw, tq = fin_force_moment(p, u, fins)
         # Weight and the rigid Coriolis terms are MuJoCo's; everything else is the module's.
-        assert (
-            pytest.approx(
-                p.m_u * f_u(p, th, u, w, q) + p.W * s + p.m * w * q - p.m * p.x_g * q * q,
-                rel=1e-12,
-                abs=1e-12,
-            )
-            == X
-        )
-        assert (
-            pytest.approx(
-                p.m_w * f_w(p, th, u, w, q) + tw - p.W * c - p.m * u * q - p.m * p.z_g * q * q,
-                rel=1e-12,
-                abs=1e-12,
-            )
-            == Z
-        )
+        X_eq3 = p.m_u * f_u(p, th, u, w, q) + p.W * s + p.m * w * q - p.m * p.x_g * q * q
+        Z_eq3 = p.m_w * f_w(p, th, u, w, q) + tw - p.W * c - p.m * u * q - p.m * p.z_g * q * q
+        assert pytest.approx(X_eq3, rel=1e-12, abs=1e-12) == X
+        assert pytest.approx(Z_eq3, rel=1e-12, abs=1e-12) == Z
         statics = p.z_g * p.W * s + p.x_g * p.W * c + p.m * p.z_g * w * q + p.m * p.x_g * u * q
+        divided = dataclasses.replace(p, fq_as_printed=False)
+        expected = p.I_q * f_q(divided, th, u, w, q) + statics + tq
         if p.fq_as_printed:
             # Printed f_q: statics / I_q + hydro; the MuJoCo loads then carry I_q * hydro.
-            hydro = f_q(p, th, u, w, q) - f_q(dataclasses.replace(p, fq_as_printed=False), th, u, w, q)
-            expected = (
-                p.I_q * f_q(dataclasses.replace(p, fq_as_printed=False), th, u, w, q)
-                + hydro * p.I_q
-                + statics
-                + tq
-            )
-        else:
-            expected = p.I_q * f_q(p, th, u, w, q) + statics + tq
+            hydro = f_q(p, th, u, w, q) - f_q(divided, th, u, w, q)
+            expected += hydro * p.I_q
         assert pytest.approx(expected, rel=1e-12, abs=1e-12) == M

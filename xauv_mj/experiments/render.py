@@ -501,7 +501,7 @@ class EpisodeVideo:
             if len(self._trail) > _TRAIL_POINTS:
                 del self._trail[0]
         src = self.env.physics
-        x_now, _, z_now = (float(v) for v in src.position())
+        x_now, _, z_now = (float(v) for v in src.inertial_position())
         x_d, z_d = self.env.task.reference(float(src.time()))
         # Aim below or above the hull toward the reference depth, by at most _FOLLOW_BIAS, so the
         # reference stays in view while the vehicle converges and the hull sits at the centre once it tracks.

@@ -340,7 +340,7 @@ def run_episode(
             float(d[2]),
         ]
         if free:
-            _, y, _ = physics.position()
+            _, y, _ = physics.inertial_position()
             roll, _, yaw = physics.attitude()
             row += [float(y), bv[1], bv[3], bv[5], float(roll), float(yaw)]
         if diagnostics is None:

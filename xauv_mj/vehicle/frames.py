@@ -6,8 +6,9 @@ y starboard, z down; pitch theta positive nose-up (eq. (1)). Origin at the centr
 
 Both pairs differ by a rotation of 180 deg about x, P = diag(1, -1, -1). It is a proper rotation,
 so positions, velocities, forces, angular velocities and moments all map with the same P.
-The hot path of :mod:`xauv_mj.vehicle.hydrodynamics` (free configuration) applies P_DIAG inline, on plain
-floats, for speed; its tests check it against these functions.
+The unrolled kernels of :mod:`xauv_mj.vehicle.hydro_kernels` apply P_DIAG inline, on plain floats;
+tests/vehicle/test_hydro_kernels.py holds them equal to :mod:`xauv_mj.vehicle.hydrodynamics`, which
+converts with these functions.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 P_DIAG = (1.0, -1.0, -1.0)  # P = diag(P_DIAG): MuJoCo axes <-> paper axes
+_P6 = np.array(P_DIAG * 2)
 
 # Pitch hinge axis of the planar configuration in MuJoCo body axes: the paper's +y (starboard),
 # so that the hinge angle is the paper's theta (positive nose-up).
@@ -29,6 +31,16 @@ DEPTH_AXIS_MJ = (0.0, 0.0, -1.0)
 def flip(v: Sequence[float]) -> tuple[float, float, float]:
     """Apply P = diag(1, -1, -1): MuJoCo axes <-> paper axes (its own inverse)."""
     return (P_DIAG[0] * float(v[0]), P_DIAG[1] * float(v[1]), P_DIAG[2] * float(v[2]))
+
+
+def flip6(v: Sequence[float]) -> np.ndarray:
+    """Apply diag(P, P) to a 6-vector (a twist or a wrench): MuJoCo axes <-> paper axes."""
+    return _P6 * np.asarray(v, dtype=float)
+
+
+def flip6_matrix(A: np.ndarray) -> np.ndarray:
+    """diag(P, P) A diag(P, P) of a 6x6 matrix (an inertia): MuJoCo axes <-> paper axes."""
+    return _P6[:, None] * np.asarray(A, dtype=float) * _P6[None, :]
 
 
 def world_to_paper_position(p_mj: Sequence[float]) -> np.ndarray:
@@ -46,27 +58,11 @@ def body_mj_to_paper(v_mj: Sequence[float]) -> np.ndarray:
     return np.array(flip(v_mj))
 
 
-def rotation_mj_to_paper(R_mj: np.ndarray) -> np.ndarray:
-    """Paper body-to-inertial rotation from MuJoCo's hull xmat (body-to-world): P R P."""
-    R = np.asarray(R_mj, dtype=float).reshape(3, 3)
-    P = np.diag([1.0, -1.0, -1.0])
-    return P @ R @ P
-
-
-def euler_from_paper_rotation(R_p: np.ndarray) -> tuple[float, float, float]:
-    """Roll, pitch, yaw (rad) of a paper rotation, z-y-x convention: R = Rz(psi) Ry(theta) Rx(phi)."""
-    R = np.asarray(R_p, dtype=float).reshape(3, 3)
-    theta = -math.asin(max(-1.0, min(1.0, float(R[2, 0]))))
-    phi = math.atan2(float(R[2, 1]), float(R[2, 2]))
-    psi = math.atan2(float(R[1, 0]), float(R[0, 0]))
-    return phi, theta, psi
-
-
 def attitude_from_xmat(xmat_mj: Sequence[float]) -> tuple[float, float, float]:
     """Roll, pitch (positive nose-up), yaw (rad) of the hull from its MuJoCo xmat (9 entries).
 
-    The same as ``euler_from_paper_rotation(rotation_mj_to_paper(xmat))``, with floats: the
-    entries of P R P are p_i p_j R_ij (a per-step read-out of the 6-DOF task).
+    The paper rotation is P R P, whose entries are p_i p_j R_ij; z-y-x convention,
+    R = Rz(psi) Ry(theta) Rx(phi).
     """
     r00, _, _, r10, _, _, r20, r21, r22 = np.asarray(xmat_mj, dtype=float).reshape(9).tolist()
     p0, p1, p2 = P_DIAG

@@ -1,65 +1,40 @@
-"""Hydrodynamic loads of eq. (2) and their 6-DOF extension, applied to MuJoCo every physics step.
+"""Hydrodynamic loads of eq. (2) and their 6-DOF extension: the readable reference form.
 
-MuJoCo supplies the rigid body: inertia (mass 30.48 kg with CG 0.0196 m below the CB, I about the
-CB), Coriolis and centripetal terms and the weight W. This module adds everything else of eq. (2):
+MuJoCo supplies the rigid body: inertia (Table 1's m, CG and I about the CB), Coriolis and
+centripetal terms and the weight W. This module states everything else, in the paper's body frame
+(x forward, y starboard, z down, origin at the CB), as Fossen writes it:
 
-* buoyancy B at the CB (x_b, z_b);
-* the damping and lift terms X_u|u|, X_wq, X_qq, Z_w|w|, Z_q|q|, Z_uq, Z_uw, M_w|w|, M_q|q|,
-  M_uq, M_uw (and in the free configuration the REMUS-100 sway, roll and yaw terms);
-* the fin forces of eq. (4), from each fin's *measured* hinge angle, along the fin's normal at its
-  centre of pressure, so servo lag and stuck fins act physically;
-* the disturbance forces D = d (m - X_udot), d (m - Z_wdot), d (I_yy - M_qdot);
-* the added mass M_A, exactly within each step (mujoco.md): with y the total smooth generalized
-  force (MuJoCo's qfrc_smooth including the loads above and the velocity part b of the added-mass
-  force), solve (M + J^T M_A J) x = y for the accelerations x and put b - J^T M_A J x into
-  qfrc_applied, so MuJoCo's own solve in mj_step2 returns qacc = x.
+    tau = D(nu) nu + g_B(R) + G u^2 delta + tau_prop + D_dist,          M_A nu_dot = -M_A (J qacc + c)
 
-The solve is structure-aware. Fins are siblings on one hinge each with their centre of mass on the
-hinge axis, so the mass matrix's fin block is diagonal and fins couple to the hull only through
-its rotation: eliminating them (Schur complement) leaves a 3x3 (planar) or 6x6 (free) hull system,
-which in body axes has a diagonal translational block and is solved in closed form with floats.
-A *locked* fin (ideal or stuck) is held at its angle: its row gets the constraint torque that
-keeps its acceleration at zero, and it is left out of the elimination.
+* D(nu) nu: the damping and lift terms of Table 1 (X_u|u|, X_wq, ..., M_uw) and REMUS-100's
+  sway, roll and yaw terms (docs/vehicle.md);
+* g_B(R): buoyancy B at the CB (x_b, 0, z_b); the weight is MuJoCo's gravity;
+* G u^2 delta: the fin forces of eq. (4) from the fin wrench matrix and the *measured* hinge angles;
+* tau_prop: the propeller's roll reaction (6-DOF only);
+* D_dist = d (m - X_udot), d (m - Z_wdot), d (I_yy - M_qdot): the disturbance accelerations of
+  Section 4.3 as forces;
+* the added mass M_A, exactly within each step (docs/stepping.md): with J the hull's body-frame
+  Jacobian and c = (-omega x v, 0) the body-frame derivative term, solve
+  (M + J^T M_A J) x = y for the accelerations x, y being MuJoCo's smooth force with the loads and
+  b = -M_A c applied; qfrc_applied = J^T (tau + b) - J^T M_A J x then makes MuJoCo's own solve return
+  qacc = x. A locked fin (ideal or stuck) keeps zero acceleration: its row gets the torque that
+  holds it.
 
-Sign conventions: paper body frame (x forward, y starboard, z down) for every coefficient; the
-planar joints are (x, depth, pitch) with pitch positive nose-up, see :mod:`xauv_mj.vehicle.frames`.
+:func:`generalized_forces` is that computation with numpy, for both variants (the planar joints
+are a special case of the Jacobian). :mod:`xauv_mj.vehicle.hydro_kernels` evaluates the same
+equations unrolled for speed; tests/vehicle/test_hydro_kernels.py holds the two equal to 1e-12.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
 from xauv_mj.vehicle import frames
-from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
+from xauv_mj.vehicle.disturbances import Disturbance
 from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
-
-
-def vertical_plane_loads(
-    p: VehicleParams, theta: float, u: float, w: float, q: float, fins: Sequence[float]
-) -> tuple[float, float, float]:
-    """Body-frame (X, Z, M) of eq. (2) that MuJoCo's rigid body does not supply: buoyancy,
-    hydrodynamic terms and the fin forces of eq. (4) (no thrust, no disturbance, no added mass).
-
-    Reference implementation for tests; :class:`PlanarHydrodynamics` evaluates the same sums
-    inline in its hot path.
-    """
-    c, s = math.cos(theta), math.sin(theta)
-    u2 = u * u
-    tau_w = u2 * sum(zi * di for zi, di in zip(p.Z_uud, fins))
-    tau_q = u2 * sum(mi * di for mi, di in zip(p.M_uud, fins))
-    hm = p.I_q if p.fq_as_printed else 1.0
-    X = p.X_uu * u * abs(u) + p.X_wq * w * q + p.X_qq * q * q + p.B * s
-    Z = p.Z_ww * w * abs(w) + p.Z_qq * q * abs(q) + p.Z_uq * u * q + p.Z_uw * u * w - p.B * c + tau_w
-    M = (
-        hm * (p.M_ww * w * abs(w) + p.M_qq * q * abs(q) + p.M_uq * u * q + p.M_uw * u * w)
-        + p.B * (p.z_b * s + p.x_b * c)
-        + tau_q
-    )
-    return X, Z, M
 
 
 def fin_wrench_matrix(p: VehicleParams, fins: FinGeometry) -> np.ndarray:
@@ -67,7 +42,7 @@ def fin_wrench_matrix(p: VehicleParams, fins: FinGeometry) -> np.ndarray:
 
     Fin i pushes along sigma_i t_i at (x_cp_i, r_cp e_r). The magnitude and the lever arm are taken
     from Table 1 (Z_uud_i, M_uud_i), so the Z and M rows are eq. (4) exactly; FinGeometry gives the
-    direction and the roll arm r_cp.
+    direction and the roll arm r_cp (docs/vehicle.md, fin sign table).
     """
     G = np.zeros((6, 4))
     for i in range(4):
@@ -88,601 +63,128 @@ def fin_wrench_matrix(p: VehicleParams, fins: FinGeometry) -> np.ndarray:
     return G
 
 
-def _csr_address(model: mujoco.MjModel, i: int, j: int) -> int:
-    """Index of M[i, j] (i >= j) in MuJoCo's sparse lower-triangular d.M."""
-    if j > i:
-        i, j = j, i
-    start = int(model.M_rowadr[i])
-    cols = model.M_colind[start : start + int(model.M_rownnz[i])]
-    hits = np.flatnonzero(cols == j)
-    if hits.size == 0:
-        return -1
-    return start + int(hits[0])
-
-
-class _HydroBase:
-    """State shared by both configurations: coefficients as floats, fins, disturbance."""
-
-    def __init__(
-        self,
-        model: mujoco.MjModel,
-        params: VehicleParams,
-        fins: FinGeometry,
-        disturbance: Disturbance,
-        paper_coupling: bool,
-        n_hull: int,
-    ):
-        p = params
-        self.params = p
-        self.n_hull = n_hull
-        self.fin_dof = [n_hull + i for i in range(4)]
-        self.fin_qpos = [int(model.jnt_qposadr[model.joint(f"fin{i + 1}").id]) for i in range(4)]
-        self.paper_coupling = bool(paper_coupling)
-        self.set_disturbance(disturbance)
-        self.last_disturbance = (0.0, 0.0, 0.0)
-        self.locked = [False, False, False, False]
-        hull = model.body("hull").id
-        self.mass = float(model.body_subtreemass[hull])
-        self.p = p
-        self.B = float(p.B)
-        self.m_u, self.m_w, self.I_q = float(p.m_u), float(p.m_w), float(p.I_q)
-        self.hm = float(p.I_q) if p.fq_as_printed else 1.0
-        self.G = fin_wrench_matrix(p, fins)
-
-    def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """Cache the model and the data arrays the hot path reads (views stay valid for ``data``)."""
-        self._m, self._d = model, data
-        self._qpos, self._qvel = data.qpos, data.qvel
-        self._qfa, self._qfs, self._M = data.qfrc_applied, data.qfrc_smooth, data.M
-        self._act_force = data.actuator_force
-        self._xmat = data.xmat[model.body("hull").id]
-        # Memoryviews of the same buffers for the hot path: an element read or write through one
-        # costs ~30 ns, through the ndarray ~120 ns, a 6-slice assignment ~400 ns (measured).
-        self._qpos_mv, self._qvel_mv = memoryview(data.qpos), memoryview(data.qvel)
-        self._qfa_mv, self._qfs_mv = memoryview(data.qfrc_applied), memoryview(data.qfrc_smooth)
-        self._M_mv, self._act_force_mv = memoryview(data.M), memoryview(data.actuator_force)
-        self._xmat_mv = memoryview(self._xmat)
-
-    def set_disturbance(self, disturbance: Disturbance | None) -> None:
-        """Use ``disturbance(t, u, w, q) -> (d_u, d_w, d_q)``; None or no_disturbance switch it off."""
-        if disturbance is not None and not callable(disturbance):
-            raise ValueError(f"disturbance must be callable d(t, u, w, q), got {disturbance!r}")
-        self.disturbance = None if disturbance is None or disturbance is no_disturbance else disturbance
-        self.last_disturbance = (0.0, 0.0, 0.0)
-
-    def set_locked(self, locked: Sequence[bool]) -> None:
-        """Which fins (0..3) are held at a fixed angle this step (ideal or stuck fins)."""
-        self.locked = [bool(x) for x in locked]
-        self.free_fins = tuple(i for i in range(4) if not self.locked[i])
-        self.locked_fins = tuple(i for i in range(4) if self.locked[i])
-        free = np.array([0.0 if x else 1.0 for x in self.locked])
-        k, mi = self.fin_k, self.fin_m
-        # Elimination of the free fins: constant because each fin turns about a principal axis
-        # through its centre of mass (checked in _init_fin_coupling).
-        self._fin_g = tuple(float(v) for v in ((free / mi)[:, None] * k).ravel())
-        corr = (k.T * (free / mi)) @ k
-        self._fin_corr = tuple(float(corr[i, j]) for i, j in zip(*np.triu_indices(k.shape[1])))
-        self._fin_k = [tuple(float(v) for v in row) for row in k]
-        if getattr(self, "_qfa", None) is not None:
-            for dof in self.fin_dof:
-                self._qfa[dof] = 0.0  # a released fin must not keep its holding torque
-
-    def _init_fin_coupling(self, model: mujoco.MjModel, rot_dofs: Sequence[int]) -> None:
-        """Fin-hull couplings M[fin, rot] and fin inertias M[fin, fin]; verify they are constant."""
-        data = mujoco.MjData(model)
-        rng = np.random.default_rng(0)
-        found = []
-        for trial in range(3):
-            if trial:
-                for a in self.fin_qpos:
-                    data.qpos[a] = rng.uniform(-0.5, 0.5)
-            mujoco.mj_forward(model, data)
-            Mv = data.M
-            k = np.array([[Mv[_csr_address(model, f, r)] for r in rot_dofs] for f in self.fin_dof])
-            mi = np.array([Mv[_csr_address(model, f, f)] for f in self.fin_dof])
-            found.append((k, mi))
-        for k, mi in found[1:]:
-            if not (
-                np.allclose(k, found[0][0], rtol=1e-9, atol=1e-15)
-                and np.allclose(mi, found[0][1], rtol=1e-12)
-            ):
-                raise ValueError(
-                    "fin-hull inertia coupling varies with the fin angle: a fin's hinge "
-                    "must be a principal axis through its centre of mass"
-                )
-        self.fin_k, self.fin_m = found[0]
-
-
-class PlanarHydrodynamics(_HydroBase):
-    """Eq. (2) on MuJoCo's planar joints (x, depth, pitch) with exact added mass."""
-
-    def __init__(self, model, params, fins, disturbance=no_disturbance, paper_coupling=False):
-        super().__init__(model, params, fins, disturbance, paper_coupling, n_hull=3)
-        p = params
-        self.adr_xth = _csr_address(model, 2, 0)
-        self.adr_zth = _csr_address(model, 2, 1)
-        self.adr_thth = _csr_address(model, 2, 2)
-        # Added mass in body axes (u, w, q).
-        self.a_u, self.a_w, self.a_q = -p.X_udot, -p.Z_wdot, -p.M_qdot
-        self.a_uq = self.a_wq = 0.0
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        Mv = data.M
-        m = float(Mv[_csr_address(model, 0, 0)])
-        for d in self.fin_dof:
-            for j in (0, 1):
-                a = _csr_address(model, d, j)
-                if a >= 0 and abs(Mv[a]) > 1e-12 * m:
-                    raise ValueError(
-                        f"fin dof {d} couples to hull translation ({Mv[a]!r}): its mass is off the hinge axis"
-                    )
-        self.mass = m
-        if paper_coupling:
-            # Eq. (2) has no m z_g qdot in surge, no m z_g udot in pitch (erratum 9), no x_g terms:
-            # cancel MuJoCo's rigid couplings M_uq = m z_g, M_wq = -m x_g (paper frame) exactly.
-            c_uq = float(Mv[self.adr_xth])  # at theta = 0 body and generalized axes coincide
-            c_wq = float(Mv[self.adr_zth])
-            self.a_uq, self.a_wq = -c_uq, -c_wq
-        self._init_fin_coupling(model, [2])
-        self.set_locked([False] * 4)
-        self._coef = tuple(
-            float(v)
-            for v in (
-                p.X_uu,
-                p.X_wq,
-                p.X_qq,
-                p.Z_ww,
-                p.Z_qq,
-                p.Z_uq,
-                p.Z_uw,
-                p.M_ww,
-                p.M_qq,
-                p.M_uq,
-                p.M_uw,
-                self.hm,
-                p.x_b,
-                p.z_b,
-                p.B,
-                *p.Z_uud,
-                *p.M_uud,
-                self.a_u,
-                self.a_w,
-                self.a_q,
-                self.a_uq,
-                self.a_wq,
-                self.mass,
-            )
-        )
-
-    def apply(self) -> None:
-        """Write this step's hydrodynamic generalized forces into qfrc_applied of the bound data.
-
-        Call after mj_step1 (or fwdPosition + fwdVelocity) and mj_fwdActuation, before mj_step2.
-        """
-        (
-            Xuu,
-            Xwq,
-            Xqq,
-            Zww,
-            Zqq,
-            Zuq,
-            Zuw,
-            Mww,
-            Mqq,
-            Muq,
-            Muw,
-            hm,
-            xb,
-            zb,
-            B,
-            Z1,
-            Z2,
-            Z3,
-            Z4,
-            M1,
-            M2,
-            M3,
-            M4,
-            au,
-            aw,
-            aq,
-            auq,
-            awq,
-            mass,
-        ) = self._coef
-        _, _, th, d1, d2, d3, d4 = self._qpos_mv.tolist()
-        xd, zd, q, _, _, _, _ = self._qvel_mv.tolist()
-        c = math.cos(th)
-        s = math.sin(th)
-        u = c * xd - s * zd
-        w = s * xd + c * zd
-        u2 = u * u
-        # Eq. (2) loads MuJoCo does not make, plus b = -M_A Jdot qvel (body axes).
-        X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + B * s + au * q * w
-        Z = (
-            Zww * w * abs(w)
-            + Zqq * q * abs(q)
-            + Zuq * u * q
-            + Zuw * u * w
-            - B * c
-            + u2 * (Z1 * d1 + Z2 * d2 + Z3 * d3 + Z4 * d4)
-            - aw * q * u
-        )
-        M = (
-            hm * (Mww * w * abs(w) + Mqq * q * abs(q) + Muq * u * q + Muw * u * w)
-            + B * (zb * s + xb * c)
-            + u2 * (M1 * d1 + M2 * d2 + M3 * d3 + M4 * d4)
-            + (auq * w - awq * u) * q
-        )
-        d = self._d
-        if self.disturbance is not None:
-            du, dw, dq = self.disturbance(d.time, u, w, q)
-            self.last_disturbance = (du, dw, dq)
-            X += du * self.m_u
-            Z += dw * self.m_w
-            M += dq * self.I_q
-        gx = c * X + s * Z
-        gz = c * Z - s * X
-        qfa = self._qfa_mv
-        qfa[0] = gx
-        qfa[1] = gz
-        qfa[2] = M
-        for i in self.locked_fins:
-            qfa[3 + i] = 0.0
-        mujoco.mj_fwdAcceleration(self._m, d)
-        y = self._qfs_mv.tolist()
-        Mv = self._M_mv
-        g1, g2, g3, g4 = self._fin_g
-        S = Mv[self.adr_thth] - self._fin_corr[0]
-        r = y[2] - (g1 * y[3] + g2 * y[4] + g3 * y[5] + g4 * y[6])
-        mxth = Mv[self.adr_xth]
-        mzth = Mv[self.adr_zth]
-        # (S_b + M_A) nu = J r in body axes; translational block diagonal -> arrowhead solve.
-        k11 = mass + au
-        k22 = mass + aw
-        k13 = c * mxth - s * mzth + auq
-        k23 = s * mxth + c * mzth + awq
-        ru = c * y[0] - s * y[1]
-        rw = s * y[0] + c * y[1]
-        nq = (r - k13 * ru / k11 - k23 * rw / k22) / (S + aq - k13 * k13 / k11 - k23 * k23 / k22)
-        nu = (ru - k13 * nq) / k11
-        nw = (rw - k23 * nq) / k22
-        Au = au * nu + auq * nq
-        Aw = aw * nw + awq * nq
-        Aq = auq * nu + awq * nw + aq * nq
-        qfa[0] = gx - (c * Au + s * Aw)
-        qfa[1] = gz - (c * Aw - s * Au)
-        qfa[2] = M - Aq
-        for i in self.locked_fins:
-            qfa[3 + i] = self._fin_k[i][0] * nq - y[3 + i]
-        if not (abs(nq) < 1e8 and abs(nu) < 1e8 and abs(nw) < 1e8):
-            raise FloatingPointError(f"hydrodynamic accelerations diverged: {nu!r}, {nw!r}, {nq!r}")
-
-
-_P6 = frames.P_DIAG * 2  # paper <-> MuJoCo body axes for (force, moment)
-
-
-def added_mass_matrix(p: VehicleParams, lateral: LateralParams) -> np.ndarray:
-    """6x6 added-mass matrix M_A of the free vehicle, paper body frame (u, v, w, p, q, r).
+def added_mass_matrix(
+    p: VehicleParams,
+    lateral: LateralParams,
+    *,
+    paper_coupling: bool = False,
+    mass: float = 0.0,
+    r_g: Sequence[float] = (0.0, 0.0, 0.0),
+) -> np.ndarray:
+    """6x6 added-mass matrix M_A, paper body frame (u, v, w, p, q, r).
 
     The vertical plane keeps eq. (2)'s diagonal X_udot, Z_wdot, M_qdot (without Z_qdot, M_wdot,
     erratum 9); the lateral plane uses REMUS-100's Y_vdot, Y_rdot, N_vdot, N_rdot and K_pdot.
+    ``paper_coupling`` adds the terms that cancel the rigid couplings m z_g (u, q) and -m x_g (w, q)
+    of a body of ``mass`` with its centre of mass at ``r_g`` (paper body frame), which eq. (2)
+    omits (docs/errata.md, item 9).
     """
     MA = np.zeros((6, 6))
-    MA[0, 0] = -p.X_udot
-    MA[1, 1] = -lateral.Y_vdot
-    MA[2, 2] = -p.Z_wdot
-    MA[3, 3] = -lateral.K_pdot
-    MA[4, 4] = -p.M_qdot
-    MA[5, 5] = -lateral.N_rdot
+    MA[np.diag_indices(6)] = [
+        -p.X_udot,
+        -lateral.Y_vdot,
+        -p.Z_wdot,
+        -lateral.K_pdot,
+        -p.M_qdot,
+        -lateral.N_rdot,
+    ]
     MA[1, 5] = -lateral.Y_rdot
     MA[5, 1] = -lateral.N_vdot
+    if paper_coupling:
+        x_g, _, z_g = r_g
+        MA[0, 4] = MA[4, 0] = -mass * z_g
+        MA[2, 4] = MA[4, 2] = mass * x_g
     return MA
 
 
-class FreeHydrodynamics(_HydroBase):
-    """The 6-DOF loads (eq. (2) plus REMUS-100 sway, roll and yaw) on MuJoCo's free joint."""
+def body_loads(
+    p: VehicleParams,
+    lateral: LateralParams,
+    G: np.ndarray,
+    nu: np.ndarray,
+    up: np.ndarray,
+    fins: np.ndarray,
+    thrust: float,
+) -> np.ndarray:
+    """Paper body-frame wrench (X, Y, Z, K, M, N) of eq. (2) that MuJoCo's rigid body does not make.
 
-    def __init__(self, model, params, lateral, fins, disturbance=no_disturbance, paper_coupling=False):
-        super().__init__(model, params, fins, disturbance, paper_coupling, n_hull=6)
-        p, lat = params, lateral
-        self.lat = lat
-        hull = model.body("hull").id
-        self.hull = hull
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        Mv = data.M
-        m = float(Mv[_csr_address(model, 0, 0)])
-        self.mass = m
-        # Composite centre of mass in hull axes (constant: fins turn about axes through their CoM).
-        r_c = data.subtree_com[hull] - data.xpos[hull]
-        r_c = data.xmat[hull].reshape(3, 3).T @ r_c
-        self.r_c = r_c
-        for d in self.fin_dof:
-            for j in (0, 1, 2):
-                a = _csr_address(model, d, j)
-                if a >= 0 and abs(Mv[a]) > 1e-12 * m:
-                    raise ValueError(
-                        f"fin dof {d} couples to hull translation ({Mv[a]!r}): its mass is off the hinge axis"
-                    )
-        MA = added_mass_matrix(p, lat)
-        if paper_coupling:
-            # Cancel the rigid couplings eq. (2) omits: m z_g (u, q) and -m x_g (w, q), paper axes.
-            x_g, _, z_g = (float(v) for v in (r_c[0], -r_c[1], -r_c[2]))
-            MA[0, 4] = MA[4, 0] = -m * z_g
-            MA[2, 4] = MA[4, 2] = m * x_g
-        self.MA_paper = MA
-        MAm = np.array([[MA[i, j] * _P6[i] * _P6[j] for j in range(6)] for i in range(6)])
-        self.MA = MAm
-        # The hot path uses M_A's structure: diagonal blocks plus the (u, q), (v, r), (w, q) pairs.
-        pattern = np.eye(6, dtype=bool)
-        for i, j in ((0, 4), (1, 5), (2, 4)):
-            pattern[i, j] = pattern[j, i] = True
-        if np.any(MAm[~pattern] != 0.0):
-            raise ValueError("added-mass matrix has terms outside the structure the solver assumes")
-        # Rigid translational-rotational coupling in body axes: linear momentum m (v + w x r_c).
-        Sx = np.array([[0.0, -r_c[2], r_c[1]], [r_c[2], 0.0, -r_c[0]], [-r_c[1], r_c[0], 0.0]])
-        C = -m * Sx + MAm[:3, 3:]
-        assert np.all(np.diag(C) == 0.0)  # cross-product matrix plus M_A's off-diagonal pairs
-        D = np.array([m + MAm[0, 0], m + MAm[1, 1], m + MAm[2, 2]])
-        self.adr_rr = [[_csr_address(model, 3 + i, 3 + j) for j in range(3)] for i in range(3)]
-        self.prop_k = float(lat.prop_roll_torque / p.thrust_max)  # roll torque per newton of thrust
-        self._init_fin_coupling(model, [3, 4, 5])
-        self.set_locked([False] * 4)
-        # Every constant of the hot path in one flat tuple, unpacked into locals per step.
-        CtDC = C.T @ np.diag(1.0 / D) @ C
-        self._coef = tuple(
-            float(v)
-            for v in (
-                p.X_uu,
-                p.X_wq,
-                p.X_qq,
-                lat.X_vr,
-                lat.X_rr,
-                lat.Y_vv,
-                lat.Y_rr,
-                lat.Y_uv,
-                lat.Y_ur,
-                p.Z_ww,
-                p.Z_qq,
-                p.Z_uq,
-                p.Z_uw,
-                lat.K_pp,
-                self.prop_k,
-                self.hm,
-                p.M_ww,
-                p.M_qq,
-                p.M_uq,
-                p.M_uw,
-                lat.N_vv,
-                lat.N_rr,
-                lat.N_uv,
-                lat.N_ur,
-                self.B,
-                p.x_b,
-                p.z_b,
-                *self.G[1:, :].ravel(),  # Y, Z, K, M, N rows per unit u^2 delta (X row is zero)
-                *(1.0 / D),
-                C[0, 1],
-                C[0, 2],
-                C[1, 0],
-                C[1, 2],
-                C[2, 0],
-                C[2, 1],  # diagonal is zero: -m S(r_c) + M_A
-                *np.diag(MAm[3:, 3:]),
-                *CtDC[np.triu_indices(3)],
-                *np.diag(MAm[:3, :3]),
-                MAm[0, 4],
-                MAm[1, 5],
-                MAm[2, 4],  # the only translation-rotation terms of M_A
-            )
-        )
-        self._adr = tuple(self.adr_rr[i][j] for i, j in ((0, 0), (1, 1), (2, 2), (1, 0), (2, 0), (2, 1)))
+    ``nu`` = (u, v, w, p, q, r); ``up`` the world's upward unit vector in body axes; ``fins`` the
+    measured fin angles (rad); ``thrust`` the propeller force (N), for its roll reaction. Damping
+    and lift, buoyancy and the fin forces G u^2 delta; no disturbance, no added mass.
+    """
+    u, v, w, pr, q, r = nu
+    lat = lateral
+    hm = p.I_q if p.fq_as_printed else 1.0  # the printed f_q leaves moments undivided (erratum 2)
+    damping = np.array(
+        [
+            p.X_uu * u * abs(u) + p.X_wq * w * q + p.X_qq * q * q + lat.X_vr * v * r + lat.X_rr * r * r,
+            lat.Y_vv * v * abs(v) + lat.Y_rr * r * abs(r) + lat.Y_uv * u * v + lat.Y_ur * u * r,
+            p.Z_ww * w * abs(w) + p.Z_qq * q * abs(q) + p.Z_uq * u * q + p.Z_uw * u * w,
+            lat.K_pp * pr * abs(pr) + lat.prop_roll_torque / p.thrust_max * thrust,
+            hm * (p.M_ww * w * abs(w) + p.M_qq * q * abs(q) + p.M_uq * u * q + p.M_uw * u * w),
+            lat.N_vv * v * abs(v) + lat.N_rr * r * abs(r) + lat.N_uv * u * v + lat.N_ur * u * r,
+        ]
+    )
+    buoyancy = p.B * np.asarray(up, dtype=float)
+    restoring = np.concatenate([buoyancy, np.cross([p.x_b, 0.0, p.z_b], buoyancy)])
+    return damping + restoring + u * u * (G @ np.asarray(fins, dtype=float))
 
-    def apply(self) -> None:
-        """Write this step's hydrodynamic generalized forces into qfrc_applied of the bound data
-        (after mj_step1 and mj_fwdActuation, before mj_step2)."""
-        (
-            Xuu,
-            Xwq,
-            Xqq,
-            Xvr,
-            Xrr,
-            Yvv,
-            Yrr,
-            Yuv,
-            Yur,
-            Zww,
-            Zqq,
-            Zuq,
-            Zuw,
-            Kpp,
-            Kprop,
-            hm,
-            Mww,
-            Mqq,
-            Muq,
-            Muw,
-            Nvv,
-            Nrr,
-            Nuv,
-            Nur,
-            B,
-            xb,
-            zb,
-            gy1,
-            gy2,
-            gy3,
-            gy4,
-            gz1,
-            gz2,
-            gz3,
-            gz4,
-            gk1,
-            gk2,
-            gk3,
-            gk4,
-            gm1,
-            gm2,
-            gm3,
-            gm4,
-            gn1,
-            gn2,
-            gn3,
-            gn4,
-            Di1,
-            Di2,
-            Di3,
-            C12,
-            C13,
-            C21,
-            C23,
-            C31,
-            C32,
-            R11,
-            R22,
-            R33,
-            X11,
-            X12,
-            X13,
-            X22,
-            X23,
-            X33,
-            ml1,
-            ml2,
-            ml3,
-            L12,
-            L23,
-            L32,
-        ) = self._coef
-        d = self._d
-        qp = self._qpos_mv
-        qv = self._qvel_mv.tolist()
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat_mv.tolist()
-        vx, vy, vz, wx, wy, wz, _, _, _, _ = qv  # free joint (6) and four fin hinges
-        vbx = r00 * vx + r10 * vy + r20 * vz
-        vby = r01 * vx + r11 * vy + r21 * vz
-        vbz = r02 * vx + r12 * vy + r22 * vz
-        # Paper body velocities (frames.P_DIAG inlined).
-        u, v, w, pp, q, r = vbx, -vby, -vbz, wx, -wy, -wz
-        d1, d2, d3, d4 = qp[7], qp[8], qp[9], qp[10]
-        u2 = u * u
-        av, aw, aq, ar = abs(v), abs(w), abs(q), abs(r)  # each used twice below
-        bx, by, bz = B * r20, -B * r21, -B * r22  # buoyancy, paper body axes
-        X = Xuu * u * abs(u) + Xwq * w * q + Xqq * q * q + Xvr * v * r + Xrr * r * r + bx
-        Y = (
-            Yvv * v * av
-            + Yrr * r * ar
-            + Yuv * u * v
-            + Yur * u * r
-            + by
-            + u2 * (gy1 * d1 + gy2 * d2 + gy3 * d3 + gy4 * d4)
-        )
-        Z = (
-            Zww * w * aw
-            + Zqq * q * aq
-            + Zuq * u * q
-            + Zuw * u * w
-            + bz
-            + u2 * (gz1 * d1 + gz2 * d2 + gz3 * d3 + gz4 * d4)
-        )
-        K = (
-            Kpp * pp * abs(pp)
-            + Kprop * self._act_force_mv[0]
-            - zb * by
-            + u2 * (gk1 * d1 + gk2 * d2 + gk3 * d3 + gk4 * d4)
-        )
-        M = (
-            hm * (Mww * w * aw + Mqq * q * aq + Muq * u * q + Muw * u * w)
-            + zb * bx
-            - xb * bz
-            + u2 * (gm1 * d1 + gm2 * d2 + gm3 * d3 + gm4 * d4)
-        )
-        N = (
-            Nvv * v * av
-            + Nrr * r * ar
-            + Nuv * u * v
-            + Nur * u * r
-            + xb * by
-            + u2 * (gn1 * d1 + gn2 * d2 + gn3 * d3 + gn4 * d4)
-        )
-        if self.disturbance is not None:
-            du, dw, dq = self.disturbance(d.time, u, w, q)
-            self.last_disturbance = (du, dw, dq)
-            X += du * self.m_u
-            Z += dw * self.m_w
-            M += dq * self.I_q
-        # To MuJoCo body axes, plus b = -M_A c with c = (-omega x v_b, 0) (body-frame derivative).
-        cx = wz * vby - wy * vbz
-        cy = wx * vbz - wz * vbx
-        cz = wy * vbx - wx * vby
-        Fx = X - ml1 * cx
-        Fy = -Y - ml2 * cy
-        Fz = -Z - ml3 * cz
-        Tx = K
-        Ty = -M - (L12 * cx + L32 * cz)
-        Tz = -N - L23 * cy
-        gx = r00 * Fx + r01 * Fy + r02 * Fz
-        gy = r10 * Fx + r11 * Fy + r12 * Fz
-        gz = r20 * Fx + r21 * Fy + r22 * Fz
-        qfa = self._qfa_mv
-        qfa[0], qfa[1], qfa[2], qfa[3], qfa[4], qfa[5] = gx, gy, gz, Tx, Ty, Tz
-        for i in self.locked_fins:
-            qfa[6 + i] = 0.0
-        mujoco.mj_fwdAcceleration(self._m, d)
-        y = self._qfs_mv.tolist()
-        Mv = self._M_mv
-        a11, a22, a33, a12, a13, a23 = self._adr
-        f11, f12, f13, f22, f23, f33 = self._fin_corr
-        h11, h22, h33 = Mv[a11] - f11, Mv[a22] - f22, Mv[a33] - f33
-        h12, h13, h23 = Mv[a12] - f12, Mv[a13] - f13, Mv[a23] - f23
-        g11, g12, g13, g21, g22, g23, g31, g32, g33, g41, g42, g43 = self._fin_g
-        y0, y1, y2, y3, y4, y5, y6, y7, y8, y9 = y
-        s1 = y3 - (g11 * y6 + g21 * y7 + g31 * y8 + g41 * y9)
-        s2 = y4 - (g12 * y6 + g22 * y7 + g32 * y8 + g42 * y9)
-        s3 = y5 - (g13 * y6 + g23 * y7 + g33 * y8 + g43 * y9)
-        # Body-frame translational right-hand side.
-        e1 = (r00 * y0 + r10 * y1 + r20 * y2) * Di1
-        e2 = (r01 * y0 + r11 * y1 + r21 * y2) * Di2
-        e3 = (r02 * y0 + r12 * y1 + r22 * y2) * Di3
-        # Rotational Schur system (K_rr - C^T D^-1 C) nu_rot = s - C^T D^-1 l.
-        s1 -= C21 * e2 + C31 * e3
-        s2 -= C12 * e1 + C32 * e3
-        s3 -= C13 * e1 + C23 * e2
-        a11 = h11 + R11 - X11
-        a22 = h22 + R22 - X22
-        a33 = h33 + R33 - X33
-        a12 = h12 - X12
-        a13 = h13 - X13
-        a23 = h23 - X23
-        c11 = a22 * a33 - a23 * a23
-        c12 = a13 * a23 - a12 * a33
-        c13 = a12 * a23 - a13 * a22
-        c22 = a11 * a33 - a13 * a13
-        c23 = a12 * a13 - a11 * a23
-        c33 = a11 * a22 - a12 * a12
-        idet = 1.0 / (a11 * c11 + a12 * c12 + a13 * c13)
-        o1 = (c11 * s1 + c12 * s2 + c13 * s3) * idet
-        o2 = (c12 * s1 + c22 * s2 + c23 * s3) * idet
-        o3 = (c13 * s1 + c23 * s2 + c33 * s3) * idet
-        n1 = e1 - (C12 * o2 + C13 * o3) * Di1
-        n2 = e2 - (C21 * o1 + C23 * o3) * Di2
-        n3 = e3 - (C31 * o1 + C32 * o2) * Di3
-        # Added-mass force M_A nu in body axes, then to generalized coordinates.
-        A1 = ml1 * n1 + L12 * o2
-        A2 = ml2 * n2 + L23 * o3
-        A3 = ml3 * n3 + L32 * o2
-        A4 = R11 * o1
-        A5 = L12 * n1 + L32 * n3 + R22 * o2
-        A6 = L23 * n2 + R33 * o3
-        qfa[0] = gx - (r00 * A1 + r01 * A2 + r02 * A3)
-        qfa[1] = gy - (r10 * A1 + r11 * A2 + r12 * A3)
-        qfa[2] = gz - (r20 * A1 + r21 * A2 + r22 * A3)
-        qfa[3] = Tx - A4
-        qfa[4] = Ty - A5
-        qfa[5] = Tz - A6
-        for i in self.locked_fins:
-            k1, k2, k3 = self._fin_k[i]
-            qfa[6 + i] = k1 * o1 + k2 * o2 + k3 * o3 - y[6 + i]
-        if not (abs(o1) + abs(o2) + abs(o3) + abs(n1) + abs(n2) + abs(n3) < 1e8):
-            raise FloatingPointError(f"hydrodynamic accelerations diverged: {(n1, n2, n3, o1, o2, o3)!r}")
+
+def hull_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """(6, nv) Jacobian of the hull's CB velocity (linear, angular) in MuJoCo hull axes."""
+    hull = model.body("hull").id
+    jacp = np.zeros((3, model.nv))
+    jacr = np.zeros((3, model.nv))
+    mujoco.mj_jacBody(model, data, jacp, jacr, hull)
+    R = data.xmat[hull].reshape(3, 3)
+    return np.vstack([R.T @ jacp, R.T @ jacr])
+
+
+def generalized_forces(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    *,
+    params: VehicleParams,
+    lateral: LateralParams,
+    G: np.ndarray,
+    added_mass: np.ndarray,
+    disturbance: Disturbance | None,
+    locked: Sequence[bool],
+) -> np.ndarray:
+    """qfrc_applied of this step: the loads, the disturbance and the exact added-mass solve.
+
+    Call with positions, velocities and actuation current (as the kernels are called); writes
+    data.qfrc_applied and runs mj_fwdAcceleration to get MuJoCo's smooth force y.
+    """
+    J = hull_jacobian(model, data)
+    twist = J @ data.qvel  # (v, omega) of the CB, MuJoCo hull axes
+    nu = frames.flip6(twist)
+    u, _, w, _, q, _ = nu
+    hull = model.body("hull").id
+    up = frames.body_mj_to_paper(data.xmat[hull].reshape(3, 3).T @ np.array([0.0, 0.0, 1.0]))
+    fin_dofs = [int(model.joint(f"fin{i + 1}").dofadr[0]) for i in range(4)]
+    fin_angles = np.array([data.qpos[model.joint(f"fin{i + 1}").qposadr[0]] for i in range(4)])
+    thrust = data.actuator_force[model.actuator("thrust").id]
+    tau = body_loads(params, lateral, G, nu, up, fin_angles, thrust)
+    if disturbance is not None:
+        d_u, d_w, d_q = disturbance(data.time, u, w, q)
+        tau += np.array([d_u * params.m_u, 0.0, d_w * params.m_w, 0.0, d_q * params.I_q, 0.0])
+    M_A = frames.flip6_matrix(added_mass)
+    c = np.concatenate(
+        [-np.cross(twist[3:], twist[:3]), np.zeros(3)]
+    )  # body-frame derivative: nu_dot = J qacc + c
+    f = J.T @ (frames.flip6(tau) - M_A @ c)
+    data.qfrc_applied[:] = f
+    mujoco.mj_fwdAcceleration(model, data)
+    y = data.qfrc_smooth.copy()
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    A = J.T @ M_A @ J
+    held = [fin_dofs[i] for i in range(4) if locked[i]]
+    moving = [k for k in range(model.nv) if k not in held]
+    x = np.zeros(model.nv)
+    x[moving] = np.linalg.solve((M + A)[np.ix_(moving, moving)], y[moving])
+    qfrc = f - A @ x
+    qfrc[held] = (M @ x)[held] - y[held]
+    data.qfrc_applied[:] = qfrc
+    return qfrc

@@ -119,7 +119,7 @@ class PaperModel:
 
 
 @dataclasses.dataclass(frozen=True)
-class Trajectory:
+class ODESolution:
     """A simulated run: sample times (s) and states ``[x, z, theta, u, w, q]`` at those times."""
 
     t: np.ndarray
@@ -149,7 +149,7 @@ def simulate(
     method: str = "rk4",
     rtol: float = 1e-10,
     atol: float = 1e-12,
-) -> Trajectory:
+) -> ODESolution:
     """Integrate the model from state0 for t_final seconds, sampling every dt.
 
     ``method="rk4"`` is fixed-step RK4 with the inputs evaluated at the start of each step and held
@@ -177,7 +177,7 @@ def simulate(
             state = model.step_rk4(t, state, float(thrust), fins, dt)
         else:
             sol = integrate.solve_ivp(
-                lambda tt, y: model.derivatives(tt, y, float(thrust), fins),
+                lambda tt, y, thrust=float(thrust), fins=fins: model.derivatives(tt, y, thrust, fins),
                 (t, t + dt),
                 state,
                 method=method,
@@ -190,4 +190,4 @@ def simulate(
         if not np.all(np.isfinite(state)):
             raise DivergenceError(f"paper model diverged at t = {t + dt:.3f} s: state {state}")
         out[k + 1] = state
-    return Trajectory(ts, out)
+    return ODESolution(ts, out)

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from dm_control.rl import control
 
-from xauv_mj.errors import DivergenceError
+from xauv_mj.errors import DivergenceError, check_finite, check_stuck_fins
 from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
 from xauv_mj.vehicle.paper_model import PaperModel
 from xauv_mj.vehicle.params import VehicleParams
@@ -46,7 +46,7 @@ class PaperPhysics(control.Physics):
         self._thrust = 0.0
         self._fin_cmd = [0.0, 0.0, 0.0, 0.0]
         self._fins = np.zeros(4)
-        self.set_stuck_fins(stuck_fins or {})
+        self.set_stuck_fins(stuck_fins)
 
     # dm_control Physics API.
     def time(self) -> float:
@@ -61,16 +61,8 @@ class PaperPhysics(control.Physics):
         for _ in range(n_sub_steps):
             self._state = self._model.step_rk4(self._time, self._state, self._thrust, self._fins, dt)
             self._time += dt
-            s = self._state
-            if not (
-                math.isfinite(s[0])
-                and math.isfinite(s[1])
-                and math.isfinite(s[2])
-                and math.isfinite(s[3])
-                and math.isfinite(s[4])
-                and math.isfinite(s[5])
-            ):
-                raise DivergenceError(f"paper plant diverged at t = {self._time:.3f} s: state {s}")
+            if not np.isfinite(self._state).all():
+                raise DivergenceError(f"paper plant diverged at t = {self._time:.3f} s: state {self._state}")
 
     def reset(self) -> None:
         self._state = np.zeros(6)
@@ -104,11 +96,16 @@ class PaperPhysics(control.Physics):
         self._state = state[1:].copy()
 
     # Inputs.
-    def set_control(self, thrust: float, fins: Sequence[float]) -> None:
-        """Thrust (N) and fin commands (rad), clipped to Remark 1's limits; stuck fins ignore theirs."""
-        p = self.params
-        self._thrust = min(max(float(thrust), -p.thrust_max), p.thrust_max)
-        self._fin_cmd = [float(f) for f in fins]
+    def set_control(self, action: Sequence[float]) -> None:
+        """``action`` = [thrust (N), fin1..fin4 (rad)], clipped to Remark 1's limits; stuck fins
+        ignore their commands. The signature of :meth:`AUVPhysics.set_control`."""
+        a = np.asarray(action, dtype=float)
+        if a.shape != (5,):
+            raise ValueError(f"action must be [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
+        check_finite("action", a)
+        thrust_max = self.params.thrust_max
+        self._thrust = min(max(float(a[0]), -thrust_max), thrust_max)
+        self._fin_cmd = a[1:].tolist()
         self._apply_fins()
 
     def _apply_fins(self) -> None:
@@ -117,15 +114,9 @@ class PaperPhysics(control.Physics):
             stuck = self._stuck.get(i + 1)
             self._fins[i] = stuck if stuck is not None else min(max(self._fin_cmd[i], -lim), lim)
 
-    def set_stuck_fins(self, stuck: Mapping[int, float]) -> None:
-        """Freeze fins {number 1..4: angle rad}; an empty mapping frees them all."""
-        stuck = dict(stuck)
-        for fin, angle in stuck.items():
-            if fin not in (1, 2, 3, 4):
-                raise ValueError(f"fin numbers are 1..4, got {fin!r}")
-            if not (math.isfinite(angle) and abs(angle) <= self.params.fin_max + 1e-12):
-                raise ValueError(f"stuck angle of fin {fin} must be within the fin limit, got {angle!r}")
-        self._stuck = {k: float(v) for k, v in stuck.items()}
+    def set_stuck_fins(self, stuck: Mapping[int, float] | None) -> None:
+        """Freeze fins {number 1..4: angle rad}; an empty mapping or None frees them all."""
+        self._stuck = check_stuck_fins(stuck, self.params.fin_max)
         self._apply_fins()
 
     def set_disturbance(self, disturbance: Disturbance) -> None:
@@ -148,15 +139,10 @@ class PaperPhysics(control.Physics):
             raise ValueError(f"planar state must be 6 finite numbers [x, z, theta, u, w, q], got {state!r}")
         self._state = state.copy()
 
-    def position(self) -> np.ndarray:
-        """(x, y, z) with z the depth; y = 0 in the vertical plane."""
+    def inertial_position(self) -> np.ndarray:
+        """(x, y, depth), m; y = 0 in the vertical plane."""
         s = self._state
         return np.array([s[0], 0.0, s[1]])
-
-    def position_tuple(self) -> tuple[float, float, float]:
-        """:meth:`position` as a tuple of floats."""
-        s = self._state
-        return float(s[0]), 0.0, float(s[1])
 
     def depth(self) -> float:
         return float(self._state[1])

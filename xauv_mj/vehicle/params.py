@@ -6,7 +6,7 @@ z down, origin at the centre of buoyancy (CB). Angles in radians.
 Sources:
   [T1]  Xia et al. (2020), Table 1 (= Prestero 2001, REMUS-100 "adjusted" coefficients).
   [P]   Prestero, "Verification of a six-degree of freedom simulation model for the REMUS AUV",
-        MIT 2001, Appendices B/C, as collected in shared/notes/vehicle.md.
+        MIT 2001, Appendices B/C, as collected in docs/vehicle.md.
   [E#]  docs/errata.md, item #.
 """
 
@@ -100,7 +100,7 @@ class VehicleParams:
 
 @dataclasses.dataclass(frozen=True)
 class LateralParams:
-    """Sway, roll and yaw coefficients of REMUS-100 for the 6-DOF model [P, vehicle.md]."""
+    """Sway, roll and yaw coefficients of REMUS-100 for the 6-DOF model [P, docs/vehicle.md]."""
 
     I_xx: float = 0.177  # kg m^2 [P]
     I_zz: float = 3.45  # kg m^2 [P]
@@ -109,13 +109,13 @@ class LateralParams:
     Y_vdot: float = -35.5  # kg [P]
     Y_rdot: float = 1.93  # kg m/rad [P]
     Y_ur: float = 5.22  # kg/rad [P]
-    Y_rr: float = 0.632  # kg m/rad^2, Y_r|r|, by axisymmetry with Z_q|q| [vehicle.md]
+    Y_rr: float = 0.632  # kg m/rad^2, Y_r|r|, by axisymmetry with Z_q|q| [docs/vehicle.md]
     N_vv: float = -3.18  # kg, N_v|v| [P]
     N_rr: float = -94.0  # kg m^2/rad^2, N_r|r| [P]
     N_uv: float = -24.0  # kg [P]
     N_rdot: float = -4.88  # kg m^2/rad [P]
     N_ur: float = -2.0  # kg m/rad [P]
-    N_vdot: float = 1.93  # kg m, by axisymmetry with M_wdot [vehicle.md]
+    N_vdot: float = 1.93  # kg m, by axisymmetry with M_wdot [docs/vehicle.md]
     K_pp: float = -0.130  # kg m^2/rad^2, K_p|p| [P]
     K_pdot: float = -0.0704  # kg m^2/rad [P]
     X_vr: float = 35.5  # kg/rad, by axisymmetry with X_wq (= -Y_vdot) [P]
@@ -128,7 +128,11 @@ class LateralParams:
 
 @dataclasses.dataclass(frozen=True)
 class FinGeometry:
-    """Placement and lift of the four X fins [vehicle.md, P].
+    """Lift of the four X fins and where it acts [docs/vehicle.md, P]: the force model's geometry.
+
+    The hydrodynamics and the allocation use these; the fins' mechanical bodies (hinge posts,
+    axes, mass, inertia) are in models/xauv.xml, and tests/vehicle/test_model.py holds the two
+    consistent.
 
     Fin i sits at roll angle phi_i measured from +y (starboard) toward +z (down); its normal force
     for a deflection delta_i is k u^2 delta_i sigma_i t_i with t = (0, sin phi, -cos phi), applied at
@@ -136,13 +140,9 @@ class FinGeometry:
     """
 
     x_hinge: float = -0.638  # m, hinge post, aft of CB [P]
-    r_root: float = 0.046  # m, root radius on the hull [P]
-    r_tip: float = 0.131  # m, tip radius [P]
     r_cp: float = 0.086  # m, radius of the area centroid (the roll arm) [P]
-    chord: float = 0.0747  # m, mean chord [P]
-    area: float = 6.65e-3  # m^2, planform area [P]
     phi: tuple[float, float, float, float] = (45 * _DEG, 135 * _DEG, 225 * _DEG, 315 * _DEG)  # rad
-    sigma: tuple[int, int, int, int] = (1, 1, -1, -1)  # hinge direction signs [vehicle.md]
+    sigma: tuple[int, int, int, int] = (1, 1, -1, -1)  # hinge direction signs [docs/vehicle.md]
     # Per-fin normal-force coefficient, kg/(m rad): the stern-plane pair value 9.64 halved [P];
     # its 45-deg projection 4.82 cos 45 = 3.408 is Table 1's Z_uud.
     k_lift: float = 4.82
@@ -194,21 +194,3 @@ class HullGeometry:
         )
         r = np.where(xs < self.a, r_nose, np.where(xs <= lf, 0.5 * self.d, r_tail))
         return np.clip(r, 0.0, None)
-
-
-@dataclasses.dataclass(frozen=True)
-class ActuatorParams:
-    """Fin servos and propeller of the MuJoCo model. Bandwidths are modelling choices."""
-
-    # Fin servo: a position servo on each hinge. With the 0.1 kg fin's hinge inertia
-    # m c^2 (1 + 0.12^2) / 12 = 4.72e-5 kg m^2 these give omega_n = sqrt(kp / I) = 60 rad/s (9.5 Hz)
-    # and damping ratio kv / (2 sqrt(kp I)) = 0.99: a 10-90 % step rise of about 0.06 s.
-    # Why not slower: the paper's pitch law (mu_q = sigma_q = 10) limit-cycles behind a slower
-    # servo. Measured on the nominal run (planar, dt 0.005 s): at 30 rad/s (0.11 s rise, like the
-    # 0.1 s fin lag of Fossen's remus100) the fins oscillate with 5.0 deg RMS lag and a mean fin
-    # rate of 22 deg/s; at 37.5 rad/s still 3.7 deg; from 45 rad/s up the lag is 0.1 deg and the
-    # fins are steady. With the default 0.005 s physics step the servo settles for steps up to 0.0075 s.
-    fin_servo_kp: float = 0.168  # N m/rad, position-servo stiffness (modelling choice, see above)
-    fin_servo_kv: float = 0.0056  # N m s/rad, its damping (modelling choice, see above)
-    fin_mass: float = 0.10  # kg per fin (part of VehicleParams.m)
-    propeller_gear: float = 1.0  # thrust actuator gear (ctrl is newtons)

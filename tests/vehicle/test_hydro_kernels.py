@@ -1,0 +1,75 @@
+"""The unrolled kernels (hydro_kernels.py) equal the reference form (hydrodynamics.py) at random states."""
+
+import itertools
+
+import mujoco
+import numpy as np
+import pytest
+
+from xauv_mj.vehicle import frames
+from xauv_mj.vehicle.disturbances import case2
+from xauv_mj.vehicle.hydro_kernels import FreeKernel, PlanarKernel
+from xauv_mj.vehicle.hydrodynamics import added_mass_matrix, fin_wrench_matrix, generalized_forces
+from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.physics import FIN_NAMES, build_spec
+
+P, L, F = VehicleParams(), LateralParams(), FinGeometry()
+STATES = 12  # per case: 2 variants x 2 couplings x 2 disturbances x 3 fin modes x 12 = 288 states
+LOCKS = {"servo": [False] * 4, "one stuck": [False, True, False, False], "ideal": [True] * 4}
+
+
+def _random_state(model, data, rng, variant):
+    """Random attitude, velocities, fin angles and controls, with MuJoCo's stages up to actuation."""
+    if variant == "planar":
+        data.qpos[:3] = [rng.uniform(-5, 5), rng.uniform(0, 20), rng.uniform(-0.8, 0.8)]
+        data.qvel[:3] = rng.uniform(-1.5, 1.5, 3) * [1.0, 0.5, 0.3]
+    else:
+        euler = rng.uniform(-0.8, 0.8, 3) * [1.0, 1.0, 4.0]
+        data.qpos[:7] = np.concatenate([rng.uniform(-5, 5, 3), frames.quat_from_paper_euler(*euler)])
+        data.qvel[:6] = rng.uniform(-1.5, 1.5, 6) * [1.0, 0.3, 0.3, 0.5, 0.3, 0.3]
+    for name in FIN_NAMES:
+        data.qpos[model.joint(name).qposadr[0]] = rng.uniform(-0.5, 0.5)
+        data.qvel[model.joint(name).dofadr[0]] = rng.uniform(-2.0, 2.0)
+    data.ctrl[:] = rng.uniform(-1, 1, 5) * [6.48, 0.5, 0.5, 0.5, 0.5]
+    data.time = rng.uniform(0, 150)
+    mujoco.mj_fwdPosition(model, data)
+    mujoco.mj_fwdVelocity(model, data)
+    mujoco.mj_fwdActuation(model, data)
+
+
+def _r_g(model, data):
+    """Composite centre of mass in paper body axes (for the paper-coupling terms of M_A)."""
+    hull = model.body("hull").id
+    mujoco.mj_forward(model, data)
+    return frames.flip(data.xmat[hull].reshape(3, 3).T @ (data.subtree_com[hull] - data.xpos[hull]))
+
+
+@pytest.mark.parametrize(
+    "variant, paper_coupling, disturbance, lock",
+    list(itertools.product(["planar", "free"], [False, True], [None, case2], list(LOCKS))),
+)
+def test_kernel_equals_reference(variant, paper_coupling, disturbance, lock):
+    model = build_spec(variant).compile()
+    data = mujoco.MjData(model)
+    if variant == "planar":
+        kernel = PlanarKernel(model, P, F, disturbance, paper_coupling)
+    else:
+        kernel = FreeKernel(model, P, L, F, disturbance, paper_coupling)
+    kernel.bind(model, data)
+    kernel.set_locked(LOCKS[lock])
+    mass = model.body_subtreemass[model.body("hull").id]
+    M_A = added_mass_matrix(P, L, paper_coupling=paper_coupling, mass=mass, r_g=_r_g(model, data))
+    G = fin_wrench_matrix(P, F)
+    rng = np.random.default_rng(hash((variant, paper_coupling, disturbance is None, lock)) % 2**32)
+    for _ in range(STATES):
+        _random_state(model, data, rng, variant)
+        data.qfrc_applied[:] = 0.0
+        kernel.apply()
+        fast = data.qfrc_applied.copy()
+        data.qfrc_applied[:] = 0.0
+        reference = generalized_forces(
+            model, data, params=P, lateral=L, G=G, added_mass=M_A, disturbance=disturbance, locked=LOCKS[lock]
+        )
+        # Same equations in another order of floating-point operations: 1e-12 of the largest entry.
+        scale = np.max(np.abs(reference))
+        np.testing.assert_allclose(fast, reference, rtol=1e-12, atol=1e-12 * scale)
