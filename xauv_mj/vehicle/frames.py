@@ -45,7 +45,7 @@ def flip6_matrix(A: np.ndarray) -> np.ndarray:
 
 def world_to_paper_position(p_mj: Sequence[float]) -> np.ndarray:
     """Paper inertial position (x, y, z = depth) of a MuJoCo world point."""
-    return np.array(flip(p_mj))
+    return _P6[:3] * np.asarray(p_mj, dtype=float)
 
 
 def paper_to_world_position(p_paper: Sequence[float]) -> np.ndarray:

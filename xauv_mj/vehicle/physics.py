@@ -31,7 +31,7 @@ from dm_control.rl import control
 from xauv_mj.errors import DivergenceError, check_finite, check_stuck_fins
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
-from xauv_mj.vehicle.hydro_kernels import FreeKernel, PlanarKernel
+from xauv_mj.vehicle.hydro_kernels import FreeKernel, LeapfrogKernel, PlanarKernel
 from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 
 VARIANTS = ("planar", "free")
@@ -220,10 +220,29 @@ class AUVPhysics(dm_mujoco.Physics):
         self._kernel.bind(model, data)
         self._fin_qposadr = [int(model.joint(name).qposadr[0]) for name in FIN_NAMES]
         self._fin_dofadr = [int(model.joint(name).dofadr[0]) for name in FIN_NAMES]
-        self._a0 = np.zeros(model.nv)  # acceleration of a call's first step
-        self._a_prev = np.zeros(model.nv)  # acceleration of the step before the last
+        self._bind_read_outs()
+        self._leapfrog = LeapfrogKernel(model, data, self._kernel, self._hold_fins)
+        self._a0 = np.zeros(model.nv)  # reference_step: acceleration of a call's first step
+        self._a_prev = np.zeros(model.nv)  # reference_step: acceleration of the step before the last
         self._stuck: dict[int, float] = {}
         self.set_stuck_fins(stuck_fins)
+
+    def _bind_read_outs(self) -> None:
+        """Named views into data for the read-outs, resolved once.
+
+        A named look-up (physics.named.data.qpos["pitch"]) costs about 1.1 us, its cached view
+        0.05 us; the task reads five of them per control step, which makes 8 % of the 92 us
+        control step of the planar closed loop (benchmarks/bench_tasks.py).
+        """
+        named = self.named.data
+        self._hull_xpos = named.xpos["hull"]
+        joints = ("x", "depth", "pitch") if self.variant == "planar" else ("root",)
+        self._qpos = {name: named.qpos[name] for name in joints}
+        self._qvel = {name: named.qvel[name] for name in joints}
+        first = self._fin_qposadr[0]
+        if self._fin_qposadr != list(range(first, first + 4)):
+            raise ValueError(f"the fin joints must follow each other in qpos, got {self._fin_qposadr}")
+        self._fin_qpos = self.data.qpos[first : first + 4]
 
     def copy(self, share_model: bool = False) -> AUVPhysics:
         """A copy with the same hydrodynamics (dm_control's copy drops subclass state)."""
@@ -263,7 +282,7 @@ class AUVPhysics(dm_mujoco.Physics):
         if a.shape != (5,):
             raise ValueError(f"action must be [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
         check_finite("action", a)
-        np.copyto(self.data.ctrl, a)
+        self.data.ctrl[:] = a
 
     def _hold_fins(self) -> bool:
         """Put locked fins at their angles (stuck, or the clipped command) with zero rate; True if
@@ -291,51 +310,52 @@ class AUVPhysics(dm_mujoco.Physics):
         With one step per call the scheme is first order; use nstep >= 2 (the control step gives 4).
 
         A new MuJoCo warning raises DivergenceError (inside dm_control's suppress_physics_errors
-        it is logged instead), and so does a state that leaves the finite numbers.
+        it is logged instead): MuJoCo's own checks of the final positions and velocities (as
+        mj_step1 runs them) flag a state that is not finite or beyond 1e10, and the kernels raise
+        on accelerations beyond 1e8.
         """
         try:
             with self.check_invalid_state():
-                self._leapfrog(nstep)
+                self._leapfrog.run(nstep)
+        except FloatingPointError as e:
+            raise DivergenceError(f"simulation diverged at t = {self.data.time:.3f} s: {e}") from e
         except DivergenceError:
             raise
         except control.PhysicsError as e:
             raise DivergenceError(f"at t = {self.data.time:.3f} s: {e}") from e
-        qpos, qvel = self.data.qpos, self.data.qvel
-        if not (np.abs(qvel).sum() < 1e4 and np.isfinite(qpos).all()):
-            raise DivergenceError(f"simulation diverged at t = {self.data.time:.3f} s: qvel {qvel}")
 
-    def _leapfrog(self, nstep: int) -> None:
-        """The steps of :meth:`step`: a first half kick, full steps, and an end half kick."""
+    def reference_step(self, nstep: int) -> None:
+        """The readable form of :meth:`step`'s scheme, without its checks: a first half kick, full
+        steps and an end half kick. step() runs hydro_kernels.LeapfrogKernel, its unrolled form;
+        tests/vehicle/test_hydro_kernels.py holds the two bit-equal."""
         model, data = self.model.ptr, self.data.ptr
-        locked = bool(self._kernel.locked_fins)
+        qvel, qacc = data.qvel, data.qacc
         h = model.opt.timestep
-        try:
-            if locked and self._hold_fins():
-                mujoco.mj_fwdPosition(model, data)
-            # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward with
-            # actuation disabled, which leaves actuator_velocity (servo damping) at 0.
-            mujoco.mj_fwdVelocity(model, data)
-            if nstep > 0:
-                self._first_step(h, keep_a0=nstep > 1)
-            for k in range(1, nstep):
-                self._full_step(h, first=k == 1, last=k == nstep - 1)
-            # End half kick with a(t - h/4), extrapolated from the last two accelerations.
-            if nstep > 1:
-                mujoco.mju_addToScl(data.qvel, data.qacc, 1.75 * 0.5 * h)
-                mujoco.mju_addToScl(data.qvel, self._a_prev, -0.75 * 0.5 * h)
-            else:
-                mujoco.mju_addToScl(data.qvel, data.qacc, 0.5 * h)
-            if locked:
-                self._hold_fins()
-            mujoco.mj_fwdVelocity(model, data)
-            mujoco.mj_sensorPos(model, data)
-            mujoco.mj_sensorVel(model, data)
-        except FloatingPointError as e:
-            raise DivergenceError(f"simulation diverged at t = {data.time:.3f} s: {e}") from e
+        if self._kernel.locked_fins and self._hold_fins():
+            mujoco.mj_fwdPosition(model, data)
+        # Velocity quantities afresh: dm_control's reset and after_reset run mj_forward with
+        # actuation disabled, which leaves actuator_velocity (servo damping) at 0.
+        mujoco.mj_fwdVelocity(model, data)
+        if nstep > 0:
+            self._first_step(model, data, h, keep_a0=nstep > 1)
+        for k in range(1, nstep):
+            self._full_step(model, data, h, first=k == 1, last=k == nstep - 1)
+        # End half kick with a(t - h/4), extrapolated from the last two accelerations.
+        if nstep > 1:
+            mujoco.mju_addToScl(qvel, qacc, 1.75 * 0.5 * h)
+            mujoco.mju_addToScl(qvel, self._a_prev, -0.75 * 0.5 * h)
+        else:
+            mujoco.mju_addToScl(qvel, qacc, 0.5 * h)
+        if self._kernel.locked_fins:
+            self._hold_fins()
+        mujoco.mj_fwdVelocity(model, data)
+        mujoco.mj_sensorPos(model, data)
+        mujoco.mj_sensorVel(model, data)
+        mujoco.mj_checkPos(model, data)
+        mujoco.mj_checkVel(model, data)
 
-    def _first_step(self, h: float, keep_a0: bool) -> None:
+    def _first_step(self, model: mujoco.MjModel, data: mujoco.MjData, h: float, keep_a0: bool) -> None:
         """One Euler step from the synchronous v(t), then back to leapfrog's half kick."""
-        model, data = self.model.ptr, self.data.ptr
         mujoco.mj_fwdActuation(model, data)
         self._kernel.apply()
         mujoco.mj_step2(model, data)
@@ -344,27 +364,29 @@ class AUVPhysics(dm_mujoco.Physics):
         mujoco.mju_addToScl(data.qvel, data.qacc, -0.5 * h)
         mujoco.mj_integratePos(model, data.qpos, data.qacc, -h * 0.5 * h)
         if keep_a0:
-            np.copyto(self._a0, data.qacc)
+            self._a0[:] = data.qacc
         if self._kernel.locked_fins:
             self._hold_fins()
         mujoco.mj_fwdPosition(model, data)
 
-    def _full_step(self, h: float, first: bool, last: bool) -> None:
+    def _full_step(
+        self, model: mujoco.MjModel, data: mujoco.MjData, h: float, first: bool, last: bool
+    ) -> None:
         """One leapfrog step: forces at the synchronous v(t), kick and drift from v(t - h/2)."""
-        model, data = self.model.ptr, self.data.ptr
-        v_half = data.qvel.copy()  # v(t - h/2), restored exactly below
-        mujoco.mju_addToScl(data.qvel, data.qacc, 0.5 * h)  # synchronous v(t)
+        qvel, qacc = data.qvel, data.qacc
+        v_half = qvel.copy()  # v(t - h/2), restored exactly below
+        mujoco.mju_addToScl(qvel, qacc, 0.5 * h)  # synchronous v(t)
         mujoco.mj_fwdVelocity(model, data)
         mujoco.mj_fwdActuation(model, data)
         self._kernel.apply()
-        np.copyto(data.qvel, v_half)
+        qvel[:] = v_half
         if last:
-            np.copyto(self._a_prev, data.qacc)
+            self._a_prev[:] = qacc
         mujoco.mj_step2(model, data)
         if first:
             # The first half kick used a(t0); it should have used a(t0 + h/4).
-            mujoco.mju_addToScl(data.qvel, data.qacc, 0.25 * 0.5 * h)
-            mujoco.mju_addToScl(data.qvel, self._a0, -0.25 * 0.5 * h)
+            mujoco.mju_addToScl(qvel, qacc, 0.25 * 0.5 * h)
+            mujoco.mju_addToScl(qvel, self._a0, -0.25 * 0.5 * h)
         if self._kernel.locked_fins:
             self._hold_fins()
         mujoco.mj_fwdPosition(model, data)
@@ -378,7 +400,7 @@ class AUVPhysics(dm_mujoco.Physics):
     # Read-outs, paper frame.
     def inertial_position(self) -> np.ndarray:
         """Inertial position (x, y, depth) of the CB, m: x forward, y starboard, depth positive down."""
-        return frames.world_to_paper_position(self.named.data.xpos["hull"])
+        return frames.world_to_paper_position(self._hull_xpos)
 
     def depth(self) -> float:
         """Depth of the CB, m, positive down."""
@@ -393,18 +415,8 @@ class AUVPhysics(dm_mujoco.Physics):
     def pitch(self) -> float:
         """Pitch angle theta, rad, positive nose-up."""
         if self.variant == "planar":
-            return self.named.data.qpos["pitch"].item()
+            return self._qpos["pitch"].item()
         return self.attitude()[1]
-
-    def body_velocity(self) -> np.ndarray:
-        """(u, v, w, p, q, r) in the paper body frame (m/s, rad/s); v, p, r are 0 in planar."""
-        qvel = self.named.data.qvel
-        if self.variant == "planar":
-            u, w = frames.planar_velocity_to_body(self.pitch(), qvel["x"].item(), qvel["depth"].item())
-            return np.array([u, 0.0, w, 0.0, qvel["pitch"].item(), 0.0])
-        R = self._hull_rotation().reshape(3, 3)
-        root = qvel["root"]  # free joint: world linear velocity, then body angular velocity
-        return frames.flip6(np.concatenate([R.T @ root[:3], root[3:]]))
 
     def _hull_rotation(self) -> np.ndarray:
         """The hull's rotation matrix (9 entries) from the free joint's quaternion.
@@ -413,18 +425,28 @@ class AUVPhysics(dm_mujoco.Physics):
         SMC statistics of the regression test (tests/experiments/test_regression.py) depend on them.
         """
         R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, self.named.data.qpos["root"][3:])
+        mujoco.mju_quat2Mat(R, self._qpos["root"][3:])
         return R
+
+    def body_velocity(self) -> np.ndarray:
+        """(u, v, w, p, q, r) in the paper body frame (m/s, rad/s); v, p, r are 0 in planar."""
+        qvel = self._qvel
+        if self.variant == "planar":
+            u, w = frames.planar_velocity_to_body(self.pitch(), qvel["x"].item(), qvel["depth"].item())
+            return np.array([u, 0.0, w, 0.0, qvel["pitch"].item(), 0.0])
+        R = self._hull_rotation().reshape(3, 3)
+        root = qvel["root"]  # free joint: world linear velocity, then body angular velocity
+        return frames.flip6(np.concatenate([R.T @ root[:3], root[3:]]))
 
     def pitch_rate(self) -> float:
         """Body pitch rate q, rad/s (paper frame)."""
         if self.variant == "planar":
-            return self.named.data.qvel["pitch"].item()
-        return float(-self.named.data.qvel["root"][4])
+            return self._qvel["pitch"].item()
+        return -self._qvel["root"][4].item()
 
     def fin_angles(self) -> np.ndarray:
-        """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention."""
-        return self.named.data.qpos[list(FIN_NAMES)]
+        """Measured hinge angles delta_1..delta_4, rad, in Table 1's sign convention (a copy)."""
+        return self._fin_qpos.copy()
 
     def planar_state(self) -> np.ndarray:
         """[x, z, theta, u, w, q] as xauv_mj.vehicle.paper_model.STATE_NAMES (paper frame)."""
@@ -440,16 +462,16 @@ class AUVPhysics(dm_mujoco.Physics):
             raise ValueError(f"planar state must be [x, z, theta, u, w, q], got shape {s.shape}: {state!r}")
         check_finite("planar state", s)
         x, z, theta, u, w, q = s.tolist()
-        qpos, qvel = self.named.data.qpos, self.named.data.qvel
+        qpos, qvel = self._qpos, self._qvel
         if self.variant == "planar":
-            qpos["x"], qpos["depth"], qpos["pitch"] = x, z, theta
-            qvel["x"], qvel["depth"] = frames.planar_body_to_velocity(theta, u, w)
-            qvel["pitch"] = q
+            qpos["x"][:], qpos["depth"][:], qpos["pitch"][:] = x, z, theta
+            (qvel["x"][:], qvel["depth"][:]) = frames.planar_body_to_velocity(theta, u, w)
+            qvel["pitch"][:] = q
         else:
             quat = frames.quat_from_paper_euler(0.0, theta, 0.0)
-            qpos["root"] = np.concatenate([frames.paper_to_world_position((x, 0.0, z)), quat])
+            qpos["root"][:] = np.concatenate([frames.paper_to_world_position((x, 0.0, z)), quat])
             R = np.zeros(9)
             mujoco.mju_quat2Mat(R, quat)
             v_world = R.reshape(3, 3) @ np.array(frames.flip((u, 0.0, w)))
-            qvel["root"] = np.concatenate([v_world, frames.flip((0.0, q, 0.0))])
+            qvel["root"][:] = np.concatenate([v_world, frames.flip((0.0, q, 0.0))])
         self.forward()
