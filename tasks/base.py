@@ -148,7 +148,7 @@ class TrackingTask(control.Task):
     def _readout(self, physics):
         """(t, (x, y, z), (x_d, z_d)) of the current state."""
         t = physics.time()
-        return t, physics.inertial_position(), self.reference(t)
+        return t, physics.inertial_position().tolist(), self.reference(t)
 
     def get_observation(self, physics) -> collections.OrderedDict:
         t, (x, y, z), (x_d, z_d) = self._readout(physics)

@@ -141,7 +141,7 @@ def test_fin_placement_and_hinge_signs(free):
             frames.flip(F.x_hinge * np.eye(3)[0] + R_ROOT * F.radial(i)),
             atol=1e-12,
         )
-        # Hinge axis sigma_i * e_r: positive deflection pushes along sigma_i t_i (vehicle.md).
+        # Hinge axis sigma_i * e_r: positive deflection pushes along sigma_i t_i (docs/vehicle.md).
         np.testing.assert_allclose(d.xaxis[j], frames.flip(F.sigma[i] * F.radial(i)), atol=1e-12)
         # Fin mass on the hinge axis, at the area centroid radius.
         np.testing.assert_allclose(
@@ -228,7 +228,7 @@ def test_scene_cameras_light_water(free):
 
 
 def test_hull_mesh_is_remus100():
-    """The Myring mesh: length 1.33 m, diameter 0.191 m, volume about 0.0315 m^3 (vehicle.md)."""
+    """The Myring mesh: length 1.33 m, diameter 0.191 m, volume about 0.0315 m^3 (docs/vehicle.md)."""
     spec = mujoco.MjSpec()
     mesh = spec.add_mesh()
     mesh.name = "hull"

@@ -69,6 +69,6 @@ def test_hull_profile_is_remus_sized():
     r = h.radius(s)
     assert r.max() == pytest.approx(h.d / 2, abs=1e-12)
     assert r[0] < 0.05 and r[-1] < 0.02  # nose tip and tail end are narrow
-    # Volume of revolution near the 0.0315 m^3 of vehicle.md (the 2% covers the profile sampling).
+    # Volume of revolution near the 0.0315 m^3 of docs/vehicle.md (the 2% covers the profile sampling).
     vol = np.trapezoid(math.pi * r**2, s)
     assert vol == pytest.approx(0.0315, rel=0.03)

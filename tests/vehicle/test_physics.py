@@ -21,11 +21,11 @@ L = LateralParams()
 DEG = math.pi / 180
 
 
-def _rigid_paper_matrix(m, r_g, I_cb):
+def _rigid_paper_matrix(mass, r_g, I_cb):
     """Fossen's rigid-body inertia about the CB, paper axes (u, v, w, p, q, r)."""
     x, y, z = r_g
     S = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.block([[m * np.eye(3), -m * S], [m * S, I_cb]])
+    return np.block([[mass * np.eye(3), -mass * S], [mass * S, I_cb]])
 
 
 def _added_mass_6(paper_coupling):
@@ -170,7 +170,7 @@ def test_zg_gives_pitch_restoring_moment():
 
 
 def test_fin_wrench_matrix_modes():
-    """vehicle.md's table: (-,+,-,+) heave+pitch, (+,+,+,+) sway+yaw, (+,+,-,-) roll, (+,-,-,+) none."""
+    """docs/vehicle.md's table: (-,+,-,+) heave+pitch, (+,+,+,+) sway+yaw, (+,+,-,-) roll, (+,-,-,+) none."""
     G = fin_wrench_matrix(P, FinGeometry())
     np.testing.assert_allclose(G[2], P.Z_uud, rtol=1e-12)  # eq. (4) rows exactly
     np.testing.assert_allclose(G[4], P.M_uud, rtol=1e-12)
@@ -234,7 +234,7 @@ def test_stuck_fin_holds_and_couples_into_roll_and_yaw():
     # their hinge axes deflect them by the servo's compliance only (~1e-4 rad).
     np.testing.assert_allclose(angles[1:], 0.0, atol=1e-3)
     nu = ph.body_velocity()
-    # Fin 1 alone (vehicle.md's table): Y > 0, Z < 0, K, M, N < 0, so sway, roll and yaw appear.
+    # Fin 1 alone (docs/vehicle.md's table): Y > 0, Z < 0, K, M, N < 0, so sway, roll and yaw appear.
     assert nu[1] > 0.002 and nu[3] < -0.05 and nu[5] < -0.01
     assert nu[2] < -0.01 and nu[4] < -0.01
     ph.set_stuck_fins({})

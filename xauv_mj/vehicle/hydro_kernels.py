@@ -61,7 +61,7 @@ class _Kernel:
 
     def bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Cache the model and the data arrays the hot path reads (views stay valid for ``data``)."""
-        self._m, self._d = model, data
+        self._model, self._data = model, data
         self._qpos, self._qvel = data.qpos, data.qvel
         self._qfa, self._qfs, self._M = data.qfrc_applied, data.qfrc_smooth, data.M
         self._act_force = data.actuator_force
@@ -136,11 +136,11 @@ class PlanarKernel(_Kernel):
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         Mv = data.M
-        m = float(Mv[_csr_address(model, 0, 0)])
+        mass = float(Mv[_csr_address(model, 0, 0)])
         for d in self.fin_dof:
             for j in (0, 1):
                 a = _csr_address(model, d, j)
-                if a >= 0 and abs(Mv[a]) > 1e-12 * m:
+                if a >= 0 and abs(Mv[a]) > 1e-12 * mass:
                     raise ValueError(
                         f"fin dof {d} couples to hull translation ({Mv[a]!r}): its mass is off the hinge axis"
                     )
@@ -177,7 +177,7 @@ class PlanarKernel(_Kernel):
                 self.a_q,
                 self.a_uq,
                 self.a_wq,
-                m,
+                mass,
             )
         )
 
@@ -241,7 +241,7 @@ class PlanarKernel(_Kernel):
             + u2 * (M1 * d1 + M2 * d2 + M3 * d3 + M4 * d4)
             + (auq * w - awq * u) * q
         )
-        d = self._d
+        d = self._data
         if self.disturbance is not None:
             du, dw, dq = self.disturbance(d.time, u, w, q)
             self.last_disturbance = (du, dw, dq)
@@ -256,7 +256,7 @@ class PlanarKernel(_Kernel):
         qfa[2] = M
         for i in self.locked_fins:
             qfa[3 + i] = 0.0
-        mujoco.mj_fwdAcceleration(self._m, d)
+        mujoco.mj_fwdAcceleration(self._model, d)
         y = self._qfs_mv.tolist()
         Mv = self._M_mv
         g1, g2, g3, g4 = self._fin_g
@@ -296,18 +296,18 @@ class FreeKernel(_Kernel):
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         Mv = data.M
-        m = float(Mv[_csr_address(model, 0, 0)])
+        mass = float(Mv[_csr_address(model, 0, 0)])
         # Composite centre of mass in hull axes (constant: fins turn about axes through their CoM).
         r_c = data.subtree_com[hull] - data.xpos[hull]
         r_c = data.xmat[hull].reshape(3, 3).T @ r_c
         for d in self.fin_dof:
             for j in (0, 1, 2):
                 a = _csr_address(model, d, j)
-                if a >= 0 and abs(Mv[a]) > 1e-12 * m:
+                if a >= 0 and abs(Mv[a]) > 1e-12 * mass:
                     raise ValueError(
                         f"fin dof {d} couples to hull translation ({Mv[a]!r}): its mass is off the hinge axis"
                     )
-        MA = added_mass_matrix(p, lat, paper_coupling=paper_coupling, mass=m, r_g=frames.flip(r_c))
+        MA = added_mass_matrix(p, lat, paper_coupling=paper_coupling, mass=mass, r_g=frames.flip(r_c))
         MAm = frames.flip6_matrix(MA)
         # The hot path uses M_A's structure: diagonal blocks plus the (u, q), (v, r), (w, q) pairs.
         pattern = np.eye(6, dtype=bool)
@@ -317,9 +317,9 @@ class FreeKernel(_Kernel):
             raise ValueError("added-mass matrix has terms outside the structure the solver assumes")
         # Rigid translational-rotational coupling in body axes: linear momentum m (v + w x r_c).
         Sx = np.array([[0.0, -r_c[2], r_c[1]], [r_c[2], 0.0, -r_c[0]], [-r_c[1], r_c[0], 0.0]])
-        C = -m * Sx + MAm[:3, 3:]
+        C = -mass * Sx + MAm[:3, 3:]
         assert np.all(np.diag(C) == 0.0)  # cross-product matrix plus M_A's off-diagonal pairs
-        D = np.array([m + MAm[0, 0], m + MAm[1, 1], m + MAm[2, 2]])
+        D = np.array([mass + MAm[0, 0], mass + MAm[1, 1], mass + MAm[2, 2]])
         adr_rr = [[_csr_address(model, 3 + i, 3 + j) for j in range(3)] for i in range(3)]
         prop_k = float(lat.prop_roll_torque / p.thrust_max)  # roll torque per newton of thrust
         self._init_fin_coupling(model, [3, 4, 5])
@@ -450,7 +450,7 @@ class FreeKernel(_Kernel):
             L23,
             L32,
         ) = self._coef
-        d = self._d
+        d = self._data
         qp = self._qpos_mv
         qv = self._qvel_mv.tolist()
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = self._xmat_mv.tolist()
@@ -524,7 +524,7 @@ class FreeKernel(_Kernel):
         qfa[0], qfa[1], qfa[2], qfa[3], qfa[4], qfa[5] = gx, gy, gz, Tx, Ty, Tz
         for i in self.locked_fins:
             qfa[6 + i] = 0.0
-        mujoco.mj_fwdAcceleration(self._m, d)
+        mujoco.mj_fwdAcceleration(self._model, d)
         y = self._qfs_mv.tolist()
         Mv = self._M_mv
         a11, a22, a33, a12, a13, a23 = self._adr
@@ -595,7 +595,7 @@ class LeapfrogKernel:
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, loads: _Kernel, hold_fins):
-        self._m, self._d, self._loads, self._hold_fins = model, data, loads, hold_fins
+        self._model, self._data, self._loads, self._hold_fins = model, data, loads, hold_fins
         self._qpos, self._qvel, self._qacc = data.qpos, data.qvel, data.qacc
         self._a0, self._a_prev = np.zeros(model.nv), np.zeros(model.nv)
         self._qvel_bytes = memoryview(data.qvel).cast("B")
@@ -605,7 +605,7 @@ class LeapfrogKernel:
 
     def run(self, nstep: int) -> None:
         """Advance ``nstep`` physics steps (see AUVPhysics.step for the scheme)."""
-        m, d = self._m, self._d
+        model, data = self._model, self._data
         locked = bool(self._loads.locked_fins)
         hold_fins, apply = self._hold_fins, self._loads.apply
         qpos, qvel, qacc = self._qpos, self._qvel, self._qacc
@@ -616,38 +616,38 @@ class LeapfrogKernel:
             mujoco.mj_fwdActuation,
         )
         step2, add_to_scl = mujoco.mj_step2, mujoco.mju_addToScl
-        h = m.opt.timestep
+        h = model.opt.timestep
         h2 = 0.5 * h
         if locked and hold_fins():
-            fwd_position(m, d)
-        fwd_velocity(m, d)
+            fwd_position(model, data)
+        fwd_velocity(model, data)
         if nstep > 0:
-            fwd_actuation(m, d)
+            fwd_actuation(model, data)
             apply()
-            step2(m, d)
+            step2(model, data)
             add_to_scl(qvel, qacc, -h2)
-            mujoco.mj_integratePos(m, qpos, qacc, -h * h2)
+            mujoco.mj_integratePos(model, qpos, qacc, -h * h2)
             if nstep > 1:
                 self._a0_bytes[:] = qacc_bytes
             if locked:
                 hold_fins()
-            fwd_position(m, d)
+            fwd_position(model, data)
         for k in range(1, nstep):
             v_half = bytes(qvel_bytes)
             add_to_scl(qvel, qacc, h2)
-            fwd_velocity(m, d)
-            fwd_actuation(m, d)
+            fwd_velocity(model, data)
+            fwd_actuation(model, data)
             apply()
             qvel_bytes[:] = v_half
             if k == nstep - 1:
                 self._a_prev_bytes[:] = qacc_bytes
-            step2(m, d)
+            step2(model, data)
             if k == 1:
                 add_to_scl(qvel, qacc, 0.25 * h2)
                 add_to_scl(qvel, self._a0, -0.25 * h2)
             if locked:
                 hold_fins()
-            fwd_position(m, d)
+            fwd_position(model, data)
         if nstep > 1:
             add_to_scl(qvel, qacc, 1.75 * h2)
             add_to_scl(qvel, self._a_prev, -0.75 * h2)
@@ -655,8 +655,8 @@ class LeapfrogKernel:
             add_to_scl(qvel, qacc, h2)
         if locked:
             hold_fins()
-        fwd_velocity(m, d)
-        mujoco.mj_sensorPos(m, d)
-        mujoco.mj_sensorVel(m, d)
-        mujoco.mj_checkPos(m, d)
-        mujoco.mj_checkVel(m, d)
+        fwd_velocity(model, data)
+        mujoco.mj_sensorPos(model, data)
+        mujoco.mj_sensorVel(model, data)
+        mujoco.mj_checkPos(model, data)
+        mujoco.mj_checkVel(model, data)

@@ -84,17 +84,6 @@ class PaperPhysics(control.Physics):
         if not np.all(np.isfinite(self._state)):
             raise DivergenceError(f"paper plant state is not finite: {self._state}")
 
-    def get_state(self) -> np.ndarray:
-        """[t, x, z, theta, u, w, q] (a copy)."""
-        return np.concatenate(([self._time], self._state))
-
-    def set_state(self, state: Sequence[float]) -> None:
-        state = np.asarray(state, dtype=float)
-        if state.shape != (7,):
-            raise ValueError(f"state must be [t, x, z, theta, u, w, q], got shape {state.shape}")
-        self._time = float(state[0])
-        self._state = state[1:].copy()
-
     # Inputs.
     def set_control(self, action: Sequence[float]) -> None:
         """``action`` = [thrust (N), fin1..fin4 (rad)], clipped to Remark 1's limits; stuck fins
@@ -134,10 +123,12 @@ class PaperPhysics(control.Physics):
         return self._state.copy()
 
     def set_planar_state(self, state: Sequence[float]) -> None:
-        state = np.asarray(state, dtype=float)
-        if state.shape != (6,) or not np.all(np.isfinite(state)):
-            raise ValueError(f"planar state must be 6 finite numbers [x, z, theta, u, w, q], got {state!r}")
-        self._state = state.copy()
+        """Set [x, z, theta, u, w, q] (paper frame), as AUVPhysics.set_planar_state."""
+        s = np.array(state, dtype=float)
+        if s.shape != (6,):
+            raise ValueError(f"planar state must be [x, z, theta, u, w, q], got shape {s.shape}: {state!r}")
+        check_finite("planar state", s)
+        self._state = s
 
     def inertial_position(self) -> np.ndarray:
         """(x, y, depth), m; y = 0 in the vertical plane."""

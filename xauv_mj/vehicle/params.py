@@ -121,9 +121,6 @@ class LateralParams:
     X_vr: float = 35.5  # kg/rad, by axisymmetry with X_wq (= -Y_vdot) [P]
     X_rr: float = -1.93  # kg m/rad^2, by axisymmetry with X_qq [P]
     prop_roll_torque: float = -0.543  # N m, propeller reaction at full thrust [P]
-    # Vertical-plane terms the paper omits [E9]; used only when the 6-DOF model asks for them.
-    Z_qdot: float = -1.93  # kg m/rad [P]
-    M_wdot: float = -1.93  # kg m [P]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -236,6 +236,7 @@ class AUVPhysics(dm_mujoco.Physics):
         """
         named = self.named.data
         self._hull_xpos = named.xpos["hull"]
+        self._hull_xmat = named.xmat["hull"].reshape(3, 3)
         joints = ("x", "depth", "pitch") if self.variant == "planar" else ("root",)
         self._qpos = {name: named.qpos[name] for name in joints}
         self._qvel = {name: named.qvel[name] for name in joints}
@@ -434,9 +435,8 @@ class AUVPhysics(dm_mujoco.Physics):
         if self.variant == "planar":
             u, w = frames.planar_velocity_to_body(self.pitch(), qvel["x"].item(), qvel["depth"].item())
             return np.array([u, 0.0, w, 0.0, qvel["pitch"].item(), 0.0])
-        R = self._hull_rotation().reshape(3, 3)
         root = qvel["root"]  # free joint: world linear velocity, then body angular velocity
-        return frames.flip6(np.concatenate([R.T @ root[:3], root[3:]]))
+        return frames.flip6(np.concatenate([self._hull_xmat.T @ root[:3], root[3:]]))
 
     def pitch_rate(self) -> float:
         """Body pitch rate q, rad/s (paper frame)."""
