@@ -20,7 +20,7 @@ def check_finite(name: str, value) -> None:
     if isinstance(value, (int, float)):
         ok = math.isfinite(value)
     else:
-        ok = bool(np.all(np.isfinite(np.asarray(value, dtype=float))))
+        ok = bool(np.isfinite(np.asarray(value, dtype=float)).all())
     if not ok:
         raise ValueError(f"{name} must be finite, got {value!r}")
 

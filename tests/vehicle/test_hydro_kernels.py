@@ -11,7 +11,7 @@ from xauv_mj.vehicle.disturbances import case2
 from xauv_mj.vehicle.hydro_kernels import FreeKernel, PlanarKernel
 from xauv_mj.vehicle.hydrodynamics import added_mass_matrix, fin_wrench_matrix, generalized_forces
 from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
-from xauv_mj.vehicle.physics import FIN_NAMES, build_spec
+from xauv_mj.vehicle.physics import FIN_NAMES, build_spec, load_physics
 
 P, L, F = VehicleParams(), LateralParams(), FinGeometry()
 STATES = 12  # per case: 2 variants x 2 couplings x 2 disturbances x 3 fin modes x 12 = 288 states
@@ -73,3 +73,21 @@ def test_kernel_equals_reference(variant, paper_coupling, disturbance, lock):
         # Same equations in another order of floating-point operations: 1e-12 of the largest entry.
         scale = np.max(np.abs(reference))
         np.testing.assert_allclose(fast, reference, rtol=1e-12, atol=1e-12 * scale)
+
+
+@pytest.mark.parametrize("variant", ["planar", "free"])
+@pytest.mark.parametrize("kwargs", [{}, {"stuck_fins": {2: 0.2}}, {"ideal_fins": True, "disturbance": case2}])
+def test_leapfrog_kernel_equals_reference_step(variant, kwargs):
+    """step() (LeapfrogKernel) and the readable reference_step() give bit-equal states."""
+    rng = np.random.default_rng(5)
+    twins = [load_physics(variant, **kwargs) for _ in range(2)]
+    for ph in twins:
+        ph.set_planar_state([0.0, 10.0, 0.1, 1.2, 0.05, 0.02])
+    for nstep in [4] * 20 + [1, 2, 3]:
+        action = rng.uniform(-1, 1, 5) * [6.48, 0.5, 0.5, 0.5, 0.5]
+        for ph in twins:
+            ph.set_control(action)
+        twins[0].step(nstep)
+        twins[1].reference_step(nstep)
+        np.testing.assert_array_equal(twins[0].data.qpos, twins[1].data.qpos)
+        np.testing.assert_array_equal(twins[0].data.qvel, twins[1].data.qvel)

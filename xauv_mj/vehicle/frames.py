@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 P_DIAG = (1.0, -1.0, -1.0)  # P = diag(P_DIAG): MuJoCo axes <-> paper axes
+_P3 = np.array(P_DIAG)
 _P6 = np.array(P_DIAG * 2)
 
 # Pitch hinge axis of the planar configuration in MuJoCo body axes: the paper's +y (starboard),
@@ -45,7 +46,7 @@ def flip6_matrix(A: np.ndarray) -> np.ndarray:
 
 def world_to_paper_position(p_mj: Sequence[float]) -> np.ndarray:
     """Paper inertial position (x, y, z = depth) of a MuJoCo world point."""
-    return _P6[:3] * np.asarray(p_mj, dtype=float)
+    return _P3 * np.asarray(p_mj, dtype=float)
 
 
 def paper_to_world_position(p_paper: Sequence[float]) -> np.ndarray:

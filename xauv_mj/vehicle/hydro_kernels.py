@@ -6,7 +6,8 @@ floats (numpy's per-call cost of 0.5-1 us dominates arrays of six: docs/stepping
 3.3 us (planar) and 6.1 us (free) per physics step against 176 and 171 us for the reference form,
 which would add about 690 us to the 92 us control step. Each kernel writes the same qfrc_applied
 as the reference form; tests/vehicle/test_hydro_kernels.py checks it to 1e-12 at random states
-of both variants.
+of both variants. :class:`LeapfrogKernel` is the stepping loop, unrolled beside its readable
+form AUVPhysics.reference_step.
 
 The solve is structure-aware. Fins are siblings on one hinge each with their centre of mass on the
 hinge axis, so the mass matrix's fin block is diagonal and fins couple to the hull only through
@@ -583,3 +584,82 @@ class FreeKernel(_Kernel):
             qfa[6 + i] = k1 * o1 + k2 * o2 + k3 * o3 - y[6 + i]
         if not (abs(o1) + abs(o2) + abs(o3) + abs(n1) + abs(n2) + abs(n3) < 1e8):
             raise FloatingPointError(f"hydrodynamic accelerations diverged: {(n1, n2, n3, o1, o2, o3)!r}")
+
+
+class LeapfrogKernel:
+    """The stepping loop of AUVPhysics.step unrolled: leapfrog over MuJoCo's split step.
+
+    The same operations, in the same order, as the readable
+    :meth:`xauv_mj.vehicle.physics.AUVPhysics.reference_step` (tests/vehicle/test_hydro_kernels.py
+    holds their states bit-equal). Byte copies through memoryviews, the arrays and MuJoCo's
+    functions held as locals, and one function instead of three save 5.0-8.5 us per 0.02 s
+    control step in planar closed-loop episodes, 5-9 % of the 92 us control step (3.9 us from a
+    repeated state; the free variant 2.5-4.2 us): docs/stepping.md.
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, loads: _Kernel, hold_fins):
+        self._model, self._data, self._loads, self._hold_fins = model, data, loads, hold_fins
+        self._qpos, self._qvel, self._qacc = data.qpos, data.qvel, data.qacc
+        self._a0, self._a_prev = np.zeros(model.nv), np.zeros(model.nv)
+        self._qvel_bytes = memoryview(data.qvel).cast("B")
+        self._qacc_bytes = memoryview(data.qacc).cast("B")
+        self._a0_bytes = memoryview(self._a0).cast("B")
+        self._a_prev_bytes = memoryview(self._a_prev).cast("B")
+
+    def run(self, nstep: int) -> None:
+        """Advance ``nstep`` physics steps (see AUVPhysics.step for the scheme)."""
+        model, data = self._model, self._data
+        locked = bool(self._loads.locked_fins)
+        hold_fins, apply = self._hold_fins, self._loads.apply
+        qpos, qvel, qacc = self._qpos, self._qvel, self._qacc
+        qvel_bytes, qacc_bytes = self._qvel_bytes, self._qacc_bytes
+        fwd_position, fwd_velocity, fwd_actuation = (
+            mujoco.mj_fwdPosition,
+            mujoco.mj_fwdVelocity,
+            mujoco.mj_fwdActuation,
+        )
+        step2, add_to_scl = mujoco.mj_step2, mujoco.mju_addToScl
+        h = model.opt.timestep
+        h2 = 0.5 * h
+        if locked and hold_fins():
+            fwd_position(model, data)
+        fwd_velocity(model, data)
+        if nstep > 0:
+            fwd_actuation(model, data)
+            apply()
+            step2(model, data)
+            add_to_scl(qvel, qacc, -h2)
+            mujoco.mj_integratePos(model, qpos, qacc, -h * h2)
+            if nstep > 1:
+                self._a0_bytes[:] = qacc_bytes
+            if locked:
+                hold_fins()
+            fwd_position(model, data)
+        for k in range(1, nstep):
+            v_half = bytes(qvel_bytes)
+            add_to_scl(qvel, qacc, h2)
+            fwd_velocity(model, data)
+            fwd_actuation(model, data)
+            apply()
+            qvel_bytes[:] = v_half
+            if k == nstep - 1:
+                self._a_prev_bytes[:] = qacc_bytes
+            step2(model, data)
+            if k == 1:
+                add_to_scl(qvel, qacc, 0.25 * h2)
+                add_to_scl(qvel, self._a0, -0.25 * h2)
+            if locked:
+                hold_fins()
+            fwd_position(model, data)
+        if nstep > 1:
+            add_to_scl(qvel, qacc, 1.75 * h2)
+            add_to_scl(qvel, self._a_prev, -0.75 * h2)
+        else:
+            add_to_scl(qvel, qacc, h2)
+        if locked:
+            hold_fins()
+        fwd_velocity(model, data)
+        mujoco.mj_sensorPos(model, data)
+        mujoco.mj_sensorVel(model, data)
+        mujoco.mj_checkPos(model, data)
+        mujoco.mj_checkVel(model, data)

@@ -31,7 +31,7 @@ from dm_control.rl import control
 from xauv_mj.errors import DivergenceError, check_finite, check_stuck_fins
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
-from xauv_mj.vehicle.hydro_kernels import FreeKernel, PlanarKernel
+from xauv_mj.vehicle.hydro_kernels import FreeKernel, LeapfrogKernel, PlanarKernel
 from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 
 VARIANTS = ("planar", "free")
@@ -221,8 +221,9 @@ class AUVPhysics(dm_mujoco.Physics):
         self._fin_qposadr = [int(model.joint(name).qposadr[0]) for name in FIN_NAMES]
         self._fin_dofadr = [int(model.joint(name).dofadr[0]) for name in FIN_NAMES]
         self._bind_read_outs()
-        self._a0 = np.zeros(model.nv)  # acceleration of a call's first step
-        self._a_prev = np.zeros(model.nv)  # acceleration of the step before the last
+        self._leapfrog = LeapfrogKernel(model, data, self._kernel, self._hold_fins)
+        self._a0 = np.zeros(model.nv)  # reference_step: acceleration of a call's first step
+        self._a_prev = np.zeros(model.nv)  # reference_step: acceleration of the step before the last
         self._stuck: dict[int, float] = {}
         self.set_stuck_fins(stuck_fins)
 
@@ -316,7 +317,7 @@ class AUVPhysics(dm_mujoco.Physics):
         """
         try:
             with self.check_invalid_state():
-                self._leapfrog(nstep)
+                self._leapfrog.run(nstep)
         except FloatingPointError as e:
             raise DivergenceError(f"simulation diverged at t = {self.data.time:.3f} s: {e}") from e
         except DivergenceError:
@@ -324,12 +325,10 @@ class AUVPhysics(dm_mujoco.Physics):
         except control.PhysicsError as e:
             raise DivergenceError(f"at t = {self.data.time:.3f} s: {e}") from e
 
-    def _leapfrog(self, nstep: int) -> None:
-        """The steps of :meth:`step`: a first half kick, full steps and an end half kick.
-
-        Written plainly: an unrolled form (byte copies through memoryviews, MuJoCo's functions as
-        locals, one function) saved 3.9 us per control step, 4.2 % of it (docs/stepping.md).
-        """
+    def reference_step(self, nstep: int) -> None:
+        """The readable form of :meth:`step`'s scheme, without its checks: a first half kick, full
+        steps and an end half kick. step() runs hydro_kernels.LeapfrogKernel, its unrolled form;
+        tests/vehicle/test_hydro_kernels.py holds the two bit-equal."""
         model, data = self.model.ptr, self.data.ptr
         qvel, qacc = data.qvel, data.qacc
         h = model.opt.timestep
