@@ -124,7 +124,7 @@ class TrackingTask(control.Task):
             raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {a[i]!r} in {a.tolist()!r}")
         vals = np.clip(a, self._lo, self._hi)
         self.last_action = vals
-        physics.set_control(vals[0], vals[1:])
+        physics.set_control(vals)
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""
@@ -134,7 +134,7 @@ class TrackingTask(control.Task):
     def _readout(self, physics):
         """(t, (x, y, z), (x_d, z_d)) of the current state."""
         t = physics.time()
-        return t, physics.position_tuple(), self.reference(t)
+        return t, physics.inertial_position().tolist(), self.reference(t)
 
     def get_observation(self, physics) -> collections.OrderedDict:
         t, (x, y, z), (x_d, z_d) = self._readout(physics)

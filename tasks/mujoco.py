@@ -7,7 +7,7 @@ from dm_control.utils import containers
 from xauv_mj.tasks.common import register_tasks
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
-from xauv_mj.vehicle.params import ActuatorParams, FinGeometry, LateralParams, VehicleParams
+from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 from xauv_mj.vehicle.physics import load_physics
 
 SUITE = containers.TaggedTasks()
@@ -21,7 +21,6 @@ def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams(), va
         params=params,
         lateral=LateralParams(),
         fins=FinGeometry(),
-        actuators=ActuatorParams(),
         disturbance=disturbance_case(scenario.disturbance_case),
         stuck_fins=scenario.stuck_fin_map or None,
     )

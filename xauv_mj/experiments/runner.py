@@ -52,7 +52,7 @@ def _log_row(env, timestep, action: np.ndarray) -> tuple[list[float], list[float
     row = [float(obs["time"]), x, z, float(obs["pitch"]), u, w, float(obs["pitch_rate"])]
     row += [x_d, z_d, e_x, e_z, error, reward, thrust, d_u, d_w, d_q]
     if task.free:
-        _, y, _ = physics.position()
+        _, y, _ = physics.inertial_position()
         roll, _, yaw = physics.attitude()
         row += [float(y), v, p, r, float(roll), float(yaw)]
     return row, fins_cmd
