@@ -149,9 +149,9 @@ def test_bad_xi(xi):
 @pytest.mark.parametrize(
     "stuck, word",
     [
-        ({0: 0.0}, "index"),
-        ({5: 0.0}, "index"),
-        ({"1": 0.0}, "index"),
+        ({0: 0.0}, "fin number"),
+        ({5: 0.0}, "fin number"),
+        ({"1": 0.0}, "fin number"),
         ({1: 0.6}, "limit"),
         ({2: float("nan")}, "limit"),
     ],
@@ -162,6 +162,27 @@ def test_bad_stuck_fins(stuck, word):
     a = FinAllocator()
     with pytest.raises(ValueError, match=word):
         a.set_stuck_fins(stuck)
+
+
+@pytest.mark.parametrize("xi", [-1.0, 2.0, float("nan")])
+def test_exact_allocation_names_a_bad_xi(xi):
+    # before: xi = -1 returned zeros, xi = 2 a wrong value and nan NaN
+    with pytest.raises(ValueError, match="xi"):
+        exact_allocation(np.array([1.0, -1.0]), 1.0, xi, np.full(2, -1.0), np.full(2, 1.0))
+
+
+def test_exact_allocation_names_bad_vectors_and_torque():
+    b, lo, hi = np.array([1.0, -1.0]), np.full(2, -1.0), np.full(2, 1.0)
+    with pytest.raises(ValueError, match="tau_qd"):
+        exact_allocation(b, float("nan"), 0.5, lo, hi)
+    with pytest.raises(ValueError, match="b must be finite"):
+        exact_allocation(np.array([1.0, float("inf")]), 1.0, 0.5, lo, hi)
+    with pytest.raises(ValueError, match="one length"):
+        exact_allocation(b, 1.0, 0.5, np.full(3, -1.0), hi)
+    with pytest.raises(ValueError, match="lower must not exceed upper"):
+        exact_allocation(b, 1.0, 0.5, hi, lo)
+    with pytest.raises(ValueError, match="effort weight"):
+        exact_allocation(b, 1.0, 0.5, lo, hi, w=-1.0)
 
 
 def test_bad_allocation_inputs():

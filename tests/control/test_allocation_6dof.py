@@ -39,7 +39,7 @@ def _instances(n, seed, tau_scale, n_stuck_max=2):
 
 def test_moment_matrix_matches_the_vehicle_table_and_the_plant():
     B = fin_moment_matrix()
-    # vehicle.md, X-fin table (per unit u^2 delta, two printed decimals)
+    # docs/vehicle.md, X-fin table (per unit u^2 delta, two printed decimals)
     np.testing.assert_allclose(B[0], [-0.41, -0.41, 0.41, 0.41], atol=0.006)
     np.testing.assert_allclose(B[1], [-2.17, 2.17, -2.17, 2.17], atol=0.006)
     np.testing.assert_allclose(B[2], [-2.17, -2.17, -2.17, -2.17], atol=0.006)
@@ -53,7 +53,7 @@ def test_moment_matrix_matches_the_vehicle_table_and_the_plant():
 
 def test_fin_modes_are_pure_axes():
     B = fin_moment_matrix()
-    # vehicle.md: (-,+,-,+) pitch, (+,+,+,+) yaw, (+,+,-,-) roll, (+,-,-,+) no moment (exact up to rounding)
+    # docs/vehicle.md: (-,+,-,+) pitch, (+,+,+,+) yaw, (+,+,-,-) roll, (+,-,-,+) no moment (exact up to rounding)
     for mode, axis in (((-1, 1, -1, 1), 1), ((1, 1, 1, 1), 2), ((1, 1, -1, -1), 0)):
         m = B @ np.array(mode, dtype=float)
         others = [a for a in range(3) if a != axis]
@@ -188,5 +188,5 @@ def test_weights_and_inputs_are_checked():
     a = ThreeAxisFinAllocator()
     with pytest.raises(ValueError, match="finite"):
         a.allocate((0.0, math.nan, 0.0), 1.0)
-    with pytest.raises(ValueError, match="stuck"):
+    with pytest.raises(ValueError, match="fin number"):
         a.set_stuck_fins({5: 0.0})

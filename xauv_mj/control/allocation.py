@@ -9,7 +9,7 @@ is therefore the box-constrained QP  min 1/2 delta^T P delta + c^T delta  with
 P = 2 (xi b b^T + w I), c = -2 xi tau_qd b and w = 1 - xi. Fin angles are in radians (erratum:
 the units of M_uud make degrees wrong by a factor 57 in the torque term).
 
-Choices, each tested in tests/test_allocation.py:
+Choices, each tested in tests/control/test_allocation.py (the solver facts: docs/allocation.md):
 - A stuck fin i is the equal bounds delta_l = delta_u = its stuck angle; the problem keeps its size
   and a new fault is one ``update``.
 - At xi = 1 the cost is only positive semidefinite; the effort weight is floored at
@@ -30,10 +30,8 @@ import numpy as np
 import piqp
 from scipy import optimize
 
+from xauv_mj.errors import N_FINS, check_finite, check_stuck_fins
 from xauv_mj.vehicle.params import FinGeometry, VehicleParams
-
-N_FINS = 4
-_SOLVED = piqp.PIQP_SOLVED
 
 
 class AllocStatus(enum.IntEnum):
@@ -52,26 +50,6 @@ def check_xi(xi: float) -> float:
     if not (0.0 <= x <= 1.0):
         raise ValueError(f"xi must be in [0, 1], got {xi!r}")
     return x
-
-
-def check_stuck_fins(stuck_fins: Mapping[int, float] | None, fin_max: float) -> dict[int, float]:
-    """Validated {fin number 1..4: angle (rad)}; ValueError naming a bad index or angle."""
-    if stuck_fins is None:
-        return {}
-    if not isinstance(stuck_fins, Mapping):
-        raise ValueError(f"stuck_fins must be a mapping {{fin number 1..4: angle rad}}, got {stuck_fins!r}")
-    out: dict[int, float] = {}
-    for k, v in stuck_fins.items():
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= N_FINS:
-            raise ValueError(f"stuck fin index must be an integer 1..4, got {k!r}")
-        try:
-            a = float(v)
-        except (TypeError, ValueError):
-            raise ValueError(f"stuck angle of fin {k} must be a number (rad), got {v!r}") from None
-        if not math.isfinite(a) or abs(a) > fin_max + 1e-12:
-            raise ValueError(f"stuck angle of fin {k} is {v!r} rad, beyond the limit +-{fin_max:.6g} rad")
-        out[int(k)] = max(-fin_max, min(fin_max, a))
-    return out
 
 
 def paper_cost(delta: np.ndarray, b: np.ndarray, tau_qd: float, xi: float) -> float:
@@ -94,12 +72,25 @@ def exact_allocation(
     piecewise-linear phi(kappa) = kappa w/xi + b^T d(kappa) - tau, found between breakpoints.
     ``w`` defaults to 1 - xi. With w = 0 (xi = 1 unregularised) this is the minimum-norm
     minimiser: the smallest |kappa| that reaches tau, or the box corner if tau is out of reach.
+    ValueError names an xi outside [0, 1], a negative w, or a non-finite or inconsistent input.
     """
+    xi = check_xi(xi)
+    check_finite("tau_qd", tau_qd)
     b = np.asarray(b, dtype=float)
     lo = np.asarray(lower, dtype=float)
     hi = np.asarray(upper, dtype=float)
-    if w is None:
-        w = 1.0 - xi
+    check_finite("b", b)
+    check_finite("lower", lo)
+    check_finite("upper", hi)
+    if not (b.ndim == 1 and lo.shape == b.shape and hi.shape == b.shape):
+        raise ValueError(
+            f"b, lower and upper must be vectors of one length, got {b.shape}, {lo.shape}, {hi.shape}"
+        )
+    if np.any(lo > hi):
+        raise ValueError(f"lower must not exceed upper, got lower={lo!r}, upper={hi!r}")
+    w = 1.0 - xi if w is None else float(w)
+    if not (math.isfinite(w) and w >= 0.0):
+        raise ValueError(f"effort weight w must be finite and >= 0, got {w!r}")
     zero = np.clip(np.zeros_like(b), lo, hi)
     if xi <= 0.0:
         return zero
@@ -154,7 +145,7 @@ class _BoxAllocator:
     def _setup_solver(self) -> None:
         self._solver = piqp.DenseSolver()
         self._solver.settings.verbose = False
-        # Shapes are validated before setup: a solve after a failed setup segfaults (allocation.md).
+        # Shapes are validated before setup: a solve after a failed setup segfaults (docs/allocation.md).
         if not (
             self._P.shape == (N_FINS, N_FINS) and self._P.flags.f_contiguous and self._c.shape == (N_FINS,)
         ):
@@ -240,7 +231,7 @@ class FinAllocator(_BoxAllocator):
         if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
             raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
         self._Ms = self._M * self._scale  # torque row per solver unit
-        self._MMt = np.asfortranarray(np.outer(self._Ms, self._Ms))  # P's layout: a contiguous ufunc loop
+        self._MMt = np.outer(self._Ms, self._Ms)
         self._ylo = self._lower / self._scale  # bounds in solver units
         self._yhi = self._upper / self._scale
         self.set_xi(xi)
@@ -258,17 +249,25 @@ class FinAllocator(_BoxAllocator):
 
     def _set_bounds(self, stuck: dict[int, float]) -> None:
         super()._set_bounds(stuck)
-        np.divide(self._lower, self._scale, out=self._ylo)
-        np.divide(self._upper, self._scale, out=self._yhi)
-        self._box = tuple(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin, floats
+        self._ylo[:] = self._lower / self._scale
+        self._yhi[:] = self._upper / self._scale
+        self._box = list(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin
+
+    def _clip_to_box(self, x: np.ndarray) -> list[float]:
+        """The solver's x (solver units) in rad, clipped to the box: bounds and stuck fins exact.
+
+        Floats, not np.clip and np.isfinite: measured 5.4 us less per control step on the planar
+        closed loop (benchmarks/bench_control.py, of about 92 us). Copies out of solver memory,
+        which the next solve overwrites; a NaN passes through to the caller's check.
+        """
+        return [min(max(v * self._scale, lo), hi) for v, (lo, hi) in zip(x.tolist(), self._box)]
 
     # solving -------------------------------------------------------------------------------
     def _fill(self, tau_qd: float, u: float) -> None:
+        """P = 2 (xi b b^T + w I) and c = -2 xi tau_qd b in solver units, b = u^2 M_uud."""
         u2 = u * u
-        xi = self.xi
-        np.multiply(self._MMt, 2.0 * xi * u2 * u2, out=self._P)
-        np.add(self._P, self._wI2, out=self._P)
-        np.multiply(self._Ms, -2.0 * xi * tau_qd * u2, out=self._c)
+        self._P[:] = 2.0 * self.xi * u2 * u2 * self._MMt + self._wI2
+        self._c[:] = -2.0 * self.xi * tau_qd * u2 * self._Ms
 
     def b(self, u: float) -> np.ndarray:
         """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
@@ -279,20 +278,13 @@ class FinAllocator(_BoxAllocator):
         if not (math.isfinite(tau_qd) and math.isfinite(u)):
             raise ValueError(f"tau_qd and u must be finite, got tau_qd={tau_qd!r}, u={u!r}")
         self._fill(tau_qd, u)
-        s = self._solver
-        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
-        status = s.solve()
+        self._solver.update(P=self._P, c=self._c)
+        status = self._solver.solve()
         self.last_piqp_status = status
-        if status == _SOLVED:
-            # Copied out as floats (result.x is a view the next solve overwrites), scaled and clipped
-            # to the box with plain comparisons (NaN passes through to the check below): the box is
-            # exact and stuck fins (lower = upper) are exact. Floats: 4 numpy calls cost ~1.5 us here.
-            xs = s.result.x.tolist()
-            if self._scale != 1.0:
-                xs = [v * self._scale for v in xs]
-            vals = [lo if v < lo else (hi if v > hi else v) for v, (lo, hi) in zip(xs, self._box)]
-            if math.isfinite(vals[0] + vals[1] + vals[2] + vals[3]):
-                return np.array(vals), AllocStatus.SOLVED
+        if status == piqp.PIQP_SOLVED:
+            fins = self._clip_to_box(self._solver.result.x)
+            if all(map(math.isfinite, fins)):
+                return np.array(fins), AllocStatus.SOLVED
         self.n_fallbacks += 1
         return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
 
@@ -354,7 +346,7 @@ def fin_moment_matrix(geometry: FinGeometry = FinGeometry()) -> np.ndarray:
     Not in the paper (its eq. (4) keeps only the M row). Fin i's normal force
     k_lift sigma_i t_i acts at r_i = (x_hinge, r_cp e_r,i); the moment is r_i x F_i, so
     K_i = -r_cp k sigma_i, M_i = x_hinge k sigma_i cos(phi_i), N_i = x_hinge k sigma_i sin(phi_i)
-    (vehicle.md, X-fin table). The M row equals Table 1's M_uud to its four printed digits.
+    (docs/vehicle.md, X-fin table). The M row equals Table 1's M_uud to its four printed digits.
     """
     k = float(geometry.k_lift)
     if not (math.isfinite(k) and k > 0.0):
@@ -381,7 +373,7 @@ def check_axis_weights(weights) -> tuple[float, float, float]:
 
 
 # Default priorities (w_K, w_M, w_N), dimensionless, on moment errors in N m (not in the paper).
-# The columns of B split into three orthogonal fin modes (vehicle.md) of norms |b_M| = |b_N| =
+# The columns of B split into three orthogonal fin modes (docs/vehicle.md) of norms |b_M| = |b_N| =
 # 4.35 and |b_K| = 0.83 N m/rad at u = 1 m/s. Unsaturated, axis a receives the fraction
 # xi w_a^2 |b_a|^2 u^4 / (xi w_a^2 |b_a|^2 u^4 + 1 - xi) of its demand: 98 % yaw, 95 % pitch,
 # 73 % roll at u = 1, xi = 0.5 (the laws' integrators trim the rest). When fins saturate or
@@ -453,11 +445,10 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         self.geometry = geometry
         self.B = Bm
         self.B.flags.writeable = False
-        self._tau = np.zeros(3)
         self.xi = check_xi(xi)
         self._set_weights(check_axis_weights(weights))
         self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._fill((0.0, 1.0, 0.0), 1.0)
+        self._fill(np.array([0.0, 1.0, 0.0]), 1.0)
         self._setup_solver()
 
     # configuration -------------------------------------------------------------------------
@@ -483,62 +474,51 @@ class ThreeAxisFinAllocator(_BoxAllocator):
 
     def _set_bounds(self, stuck: dict[int, float]) -> None:
         super()._set_bounds(stuck)
-        # attainable moments per unit u^2: centre (stuck fins) and half-width (free fins), plain floats
+        # attainable moments per unit u^2: centre (stuck fins) and half-width (free fins)
         free = self._upper > self._lower
-        centre = self.B[:, ~free] @ self._lower[~free]
-        half = np.abs(self.B[:, free]).sum(axis=1) * self.fin_max
-        self._reach = tuple((float(c), float(h)) for c, h in zip(centre, half))
+        self._reach_centre = self.B[:, ~free] @ self._lower[~free]
+        self._reach_half = np.abs(self.B[:, free]).sum(axis=1) * self.fin_max
 
-    def limit_demand(self, tau_d, u: float) -> tuple[float, float, float]:
+    def limit_demand(self, tau_d, u: float) -> np.ndarray:
         """tau_d clipped per axis to ``demand_limit`` times the attainable range at u (unchanged if None)."""
-        K, M, N = (float(v) for v in tau_d)
+        tau = np.array(tau_d, dtype=float)
         c = self.demand_limit
         if c is None:
-            return K, M, N
+            return tau
         u2 = u * u
-        out = []
-        for v, (mid, half) in zip((K, M, N), self._reach):
-            lo, hi = u2 * (mid - c * half), u2 * (mid + c * half)
-            out.append(lo if v < lo else (hi if v > hi else v))
-        return out[0], out[1], out[2]
+        lower = u2 * (self._reach_centre - c * self._reach_half)
+        upper = u2 * (self._reach_centre + c * self._reach_half)
+        return np.clip(tau, lower, upper)
 
     # solving -------------------------------------------------------------------------------
     def moments(self, delta: np.ndarray, u: float) -> np.ndarray:
         """Achieved (K, M, N) = u^2 B delta, N m."""
         return (u * u) * (self.B @ np.asarray(delta, dtype=float))
 
-    def _fill(self, tau_d, u: float) -> None:
+    def _fill(self, tau_d: np.ndarray, u: float) -> None:
+        """P = 2 (xi u^4 B^T W^2 B + w I) and c = -2 xi u^2 B^T W^2 tau_d."""
         u2 = u * u
-        xi = self.xi
-        np.multiply(self._G, 2.0 * xi * u2 * u2, out=self._P)
-        np.add(self._P, self._wI2, out=self._P)
-        t = self._tau
-        t[0], t[1], t[2] = tau_d[0], tau_d[1], tau_d[2]
-        np.dot(self._BtW2, t, out=self._c)
-        np.multiply(self._c, -2.0 * xi * u2, out=self._c)
+        self._P[:] = 2.0 * self.xi * u2 * u2 * self._G + self._wI2
+        self._c[:] = -2.0 * self.xi * u2 * (self._BtW2 @ tau_d)
 
     def allocate(self, tau_d, u: float) -> tuple[np.ndarray, AllocStatus]:
         """Fin angles (4,) rad for the desired moments tau_d = (K_d, M_d, N_d) (N m) at surge u (m/s)."""
-        K, M, N = tau_d
-        if not (math.isfinite(K) and math.isfinite(M) and math.isfinite(N) and math.isfinite(u)):
-            raise ValueError(f"tau_d and u must be finite, got tau_d={tau_d!r}, u={u!r}")
-        if self.demand_limit is not None:
-            K, M, N = self.limit_demand((K, M, N), u)
-        self._fill((K, M, N), u)
-        s = self._solver
-        s.update(self._P, self._c)  # P, c positionally: pybind's keyword matching costs ~0.6 us
-        status = s.solve()
+        tau = np.array(tau_d, dtype=float)
+        if tau.shape != (3,) or not (np.all(np.isfinite(tau)) and math.isfinite(u)):
+            raise ValueError(f"tau_d must be 3 finite numbers and u finite, got tau_d={tau_d!r}, u={u!r}")
+        tau = self.limit_demand(tau, u)
+        self._fill(tau, u)
+        self._solver.update(P=self._P, c=self._c)
+        status = self._solver.solve()
         self.last_piqp_status = status
-        if status == _SOLVED:
-            x = np.array(s.result.x)  # copy: result.x is a view the next solve overwrites
-            np.minimum(x, self._upper, out=x)
-            np.maximum(x, self._lower, out=x)  # box exact; stuck fins (lower = upper) exact
-            if math.isfinite(x[0] + x[1] + x[2] + x[3]):
-                return x, AllocStatus.SOLVED
+        if status == piqp.PIQP_SOLVED:
+            # a new array (result.x is a view the next solve overwrites); box and stuck fins exact
+            fins = np.clip(self._solver.result.x, self._lower, self._upper)
+            if np.isfinite(fins).all():
+                return fins, AllocStatus.SOLVED
         self.n_fallbacks += 1
-        return np.clip(
-            self.allocate_unconstrained((K, M, N), u), self._lower, self._upper
-        ), AllocStatus.FALLBACK
+        fins = np.clip(self.allocate_unconstrained(tau, u), self._lower, self._upper)
+        return fins, AllocStatus.FALLBACK
 
     def allocate_unconstrained(self, tau_d, u: float, regularised: bool = True) -> np.ndarray:
         """Closed-form minimiser without the box (regularised least squares); stuck fins held.
