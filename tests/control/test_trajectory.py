@@ -98,3 +98,38 @@ def test_zero_speed_is_rejected():
         StraightLine(speed=0.0)
     with pytest.raises(ValueError, match="duration"):
         DepthChange(duration=-1.0)
+
+
+@pytest.mark.parametrize(
+    "make, field",
+    [
+        (lambda: Sinusoid(speed=math.nan), "Sinusoid.speed"),
+        (lambda: Sinusoid(omega=math.inf), "Sinusoid.omega"),
+        (lambda: Sinusoid(depth="10"), "Sinusoid.depth"),
+        (lambda: StraightLine(x0=math.nan), "StraightLine.x0"),
+        (lambda: StraightLine(gamma=math.inf), "StraightLine.gamma"),
+        (lambda: DepthChange(z1=math.nan), "DepthChange.z1"),
+        (lambda: DepthChange(duration=-1.0), "DepthChange.duration"),
+        (lambda: Parametric(*([math.sin] * 5), 1.0), "Parametric.z_ddot"),
+    ],
+)
+def test_bad_fields_are_named_when_the_trajectory_is_built(make, field):
+    # before: Sinusoid(speed=nan) built, Sinusoid(omega=inf) failed later with "math domain
+    # error", StraightLine(x0=nan) only inside the allocator
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        make()
+
+
+@pytest.mark.parametrize("t", [math.nan, math.inf, None])
+def test_bad_time_is_named(t):
+    tr = Sinusoid()
+    with pytest.raises(ValueError, match="trajectory time t"):
+        tr.reference(t)
+    with pytest.raises(ValueError, match="trajectory time t"):
+        tr.evaluate(t)
+
+
+def test_parametric_non_finite_value_is_named():
+    tr = Parametric(lambda t: t, math.cos, lambda t: 1.0, math.sin, lambda t: 0.0, lambda t: math.nan)
+    with pytest.raises(ValueError, match=r"Parametric\.z_ddot"):
+        tr.evaluate(1.0)

@@ -9,8 +9,9 @@ quantities of Section 2.2 follow from them:
     v_d_dot = (z_d' x_d'' - x_d' z_d'') / U_d^2            rad/s
     kappa   = v_d_dot / U_d                                curvature, 1/m
 
-``evaluate(t)`` returns all of them as plain floats (the controller's hot path); ``reference(t)``
-returns only (x_d, z_d) for observations.
+``evaluate(t)`` returns all of them as floats (what the controller reads); ``reference(t)``
+returns only (x_d, z_d) for observations. Every trajectory checks its fields when it is built and
+the time when it is asked, so a NaN or infinity is a ValueError at the boundary, naming it.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
+import numbers
 from collections.abc import Callable
 from typing import NamedTuple
 
@@ -47,6 +49,29 @@ def path_point(x: float, z: float, xd: float, zd: float, xdd: float, zdd: float)
     return PathPoint(x, z, xd, zd, xdd, zdd, U, math.atan2(-zd, xd), vdd, vdd / U)
 
 
+def _check_time(t: float) -> float:
+    """t (s) if it is a finite number, else ValueError naming it."""
+    try:
+        finite = math.isfinite(t)
+    except TypeError:
+        finite = False
+    if not finite:
+        raise ValueError(f"trajectory time t must be a finite number (s), got {t!r}")
+    return t
+
+
+def _check_fields(trajectory, positive: tuple[str, ...] = ()) -> None:
+    """ValueError naming a field of the dataclass ``trajectory`` that is not a finite number,
+    or one of ``positive`` that is not > 0."""
+    cls = type(trajectory).__name__
+    for field in dataclasses.fields(trajectory):
+        value = getattr(trajectory, field.name)
+        if not (isinstance(value, numbers.Real) and math.isfinite(value)):
+            raise ValueError(f"{cls}.{field.name} must be a finite number, got {value!r}")
+        if field.name in positive and not value > 0.0:
+            raise ValueError(f"{cls}.{field.name} must be positive, got {value!r}")
+
+
 class Trajectory(abc.ABC):
     """Base class: subclasses implement ``derivatives(t)`` -> (x, z, x', z', x'', z'')."""
 
@@ -56,26 +81,12 @@ class Trajectory(abc.ABC):
 
     def evaluate(self, t: float) -> PathPoint:
         """Point, derivatives, U_d, v_d, v_d_dot and kappa at time t, eqs. (5)-(9)."""
-        return path_point(*self.derivatives(t))
+        return path_point(*self.derivatives(_check_time(t)))
 
     def reference(self, t: float) -> tuple[float, float]:
         """The desired position (x_d, z_d) at time t, m."""
-        d = self.derivatives(t)
-        return d[0], d[1]
-
-    def position(self, t: float) -> tuple[float, float]:
-        """Alias of :meth:`reference`."""
-        return self.reference(t)
-
-    def velocity(self, t: float) -> tuple[float, float]:
-        """(x_d', z_d') at time t, m/s."""
-        d = self.derivatives(t)
-        return d[2], d[3]
-
-    def acceleration(self, t: float) -> tuple[float, float]:
-        """(x_d'', z_d'') at time t, m/s^2."""
-        d = self.derivatives(t)
-        return d[4], d[5]
+        x, z, *_ = self.derivatives(_check_time(t))
+        return x, z
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +97,9 @@ class Sinusoid(Trajectory):
     depth: float = 10.0  # m
     amplitude: float = 1.0  # m
     omega: float = 0.1  # rad/s
+
+    def __post_init__(self):
+        _check_fields(self, positive=("speed",))
 
     def derivatives(self, t):
         a, w = self.amplitude, self.omega
@@ -103,8 +117,7 @@ class StraightLine(Trajectory):
     gamma: float = 0.0  # rad, positive = descending (z grows)
 
     def __post_init__(self):
-        if not self.speed > 0.0:
-            raise ValueError(f"speed must be positive, got {self.speed!r}")
+        _check_fields(self, positive=("speed",))
 
     def derivatives(self, t):
         vx, vz = self.speed * math.cos(self.gamma), self.speed * math.sin(self.gamma)
@@ -122,10 +135,7 @@ class DepthChange(Trajectory):
     speed: float = 1.0  # m/s, horizontal
 
     def __post_init__(self):
-        if not self.duration > 0.0:
-            raise ValueError(f"duration must be positive, got {self.duration!r}")
-        if not self.speed > 0.0:
-            raise ValueError(f"speed must be positive, got {self.speed!r}")
+        _check_fields(self, positive=("duration", "speed"))
 
     def derivatives(self, t):
         T = self.duration
@@ -158,12 +168,18 @@ class Parametric(Trajectory):
     x_ddot: Callable[[float], float]
     z_ddot: Callable[[float], float]
 
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            if not callable(getattr(self, field.name)):
+                raise ValueError(
+                    f"Parametric.{field.name} must be callable, got {getattr(self, field.name)!r}"
+                )
+
     def derivatives(self, t):
-        return (
-            float(self.x(t)),
-            float(self.z(t)),
-            float(self.x_dot(t)),
-            float(self.z_dot(t)),
-            float(self.x_ddot(t)),
-            float(self.z_ddot(t)),
-        )
+        values = []
+        for field in dataclasses.fields(self):
+            value = float(getattr(self, field.name)(t))
+            if not math.isfinite(value):
+                raise ValueError(f"Parametric.{field.name}({t!r}) is {value!r}, not a finite number")
+            values.append(value)
+        return tuple(values)
