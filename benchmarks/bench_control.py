@@ -16,14 +16,16 @@ import time
 
 import numpy as np
 
+from xauv_mj import tasks
 from xauv_mj.control.allocation import FinAllocator
-from xauv_mj.control.controllers import ControlOptions, Measurement, make_controller
+from xauv_mj.control.controllers import Measurement, make_controller
+from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments.closed_loop import run_paper_closed_loop, steady_state_stats
-from xauv_mj.vehicle.disturbances import disturbance_case
+from xauv_mj.experiments.runner import run_episode
+from xauv_mj.tasks.common import make_environment
+from xauv_mj.tasks.scenarios import SCENARIOS
+from xauv_mj.vehicle.paper_physics import PaperPhysics
 from xauv_mj.vehicle.params import VehicleParams
-
-_DEG = np.pi / 180.0
 
 ERRATA_VARIANTS = {
     "default (paper's reading)": {},
@@ -39,25 +41,32 @@ ERRATA_VARIANTS = {
     "conditional integral + f tol 1e-2": dict(surge_integral="conditional", f_tol=1e-2),
 }
 
-TABLE2 = {
-    "nominal": (0, None, 0.5),
-    "case 1": (1, None, 0.5),
-    "case 2": (2, None, 0.5),
-    "case 3": (3, None, 0.5),
-    "case 4": (0, {1: 0.0}, 0.5),
-    "case 5": (0, {1: 10 * _DEG}, 0.5),
-    "case 6": (0, {1: 20 * _DEG}, 0.5),
-    "case 7": (0, {1: 30 * _DEG}, 0.5),
-    "case 8, xi 0.5": (0, {1: 0.0, 2: 0.0}, 0.5),
-    "case 8, xi 1": (0, {1: 0.0, 2: 0.0}, 1.0),
-}
+TABLE2 = ("nominal", "case1", "case2", "case3", "case4", "case5", "case6", "case7", "case8", "case8_xi1")
 
 
-def _row(c, log) -> str:
-    s = steady_state_stats(log)
-    e = log.position_error
-    settle = log.t[np.argmax(e < 0.05)] if np.any(e < 0.05) else float("nan")
-    return f"{100 * s.ave:8.3f} {100 * s.max:8.3f} {100 * s.stdev:8.3f} {settle:8.1f}"
+def paper_run(
+    task: str = "nominal", controller: str = "proposed", *, environment_kwargs=None, **policy_kwargs
+):
+    """The log of a 150 s run of ``task`` on the paper plant (the runner, as every run)."""
+    env = tasks.load("paper", task, task_kwargs={"time_limit": 150.0}, environment_kwargs=environment_kwargs)
+    return run_episode(env, ControllerPolicy.for_environment(env, controller, **policy_kwargs))
+
+
+def _row(log) -> str:
+    s = log.statistics()
+    e = log["error"]
+    settle = log["t"][np.argmax(e < 0.05)] if np.any(e < 0.05) else float("nan")
+    return f"{100 * s['AVE']:8.3f} {100 * s['MAX']:8.3f} {100 * s['STDEV']:8.3f} {settle:8.1f}"
+
+
+def _as_printed_row() -> str:
+    """E1 + E2: the plant and the controller's model both with the printed Table 1 values."""
+    p = VehicleParams.as_printed()
+    env = make_environment(SCENARIOS["nominal"], lambda sc: PaperPhysics(p), free=False, time_limit=150.0)
+    try:
+        return _row(run_episode(env, ControllerPolicy.for_environment(env, params=p)))
+    except DivergenceError as exc:
+        return f"diverged: {exc}"
 
 
 def errata_table() -> None:
@@ -66,38 +75,103 @@ def errata_table() -> None:
     for name in ("proposed", "smc"):
         print(f"\n{name}: Section 4.2 nominal run under each reading\n{head}")
         for label, opts in ERRATA_VARIANTS.items():
-            c = make_controller(name, options=ControlOptions(**opts))
-            print(f"{label:46s} {_row(c, run_paper_closed_loop(c))}")
-    p = VehicleParams.as_printed()
-    c = make_controller("proposed", params=p)
-    try:
-        print(
-            f"{'proposed, E1+E2 as printed (plant + model)':46s} {_row(c, run_paper_closed_loop(c, params=p))}"
-        )
-    except DivergenceError as exc:
-        print(f"{'proposed, E1+E2 as printed (plant + model)':46s} diverged: {exc}")
+            print(f"{label:46s} {_row(paper_run(controller=name, options=opts))}")
+    print(f"{'proposed, E1+E2 as printed (plant + model)':46s} {_as_printed_row()}")
     for name in ("proposed", "pid", "smc"):
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
-        for label, (dist, stuck, xi) in TABLE2.items():
-            c = make_controller(name, xi=xi, stuck_fins=stuck)
-            log = run_paper_closed_loop(c, disturbance=disturbance_case(dist), stuck_fins=stuck)
-            print(f"{label:46s} {_row(c, log)}")
+        for task in TABLE2:
+            print(f"{task:46s} {_row(paper_run(task, name))}")
     print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
-    for label in ("nominal", "case 4", "case 8, xi 0.5", "case 8, xi 1"):
-        dist, stuck, xi = TABLE2[label]
-        c = make_controller(
-            "proposed", xi=xi, stuck_fins=stuck, options=ControlOptions(allocation_units="deg")
-        )
-        print(f"{label:46s} {_row(c, run_paper_closed_loop(c, stuck_fins=stuck))}")
+    for task in ("nominal", "case4", "case8", "case8_xi1"):
+        print(f"{task:46s} {_row(paper_run(task, options=dict(allocation_units='deg')))}")
     print()
     for dt in (0.01, 0.05):
-        c = make_controller("proposed", dt=dt)
-        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(c, run_paper_closed_loop(c, dt=dt))}")
+        log = paper_run(environment_kwargs={"control_timestep": dt})
+        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(log)}")
 
 
-def _best_of(fn, repeats: int) -> float:
-    """Median over ``repeats`` of one call of fn() that returns its own per-item time (s)."""
-    return statistics.median(fn() for _ in range(repeats))
+def _per_item(run, items, repeats: int, setup=None) -> float:
+    """Median over ``repeats`` of the time per item (us) of ``run(item)`` over ``items``;
+    ``setup()`` runs untimed before each pass."""
+
+    def once():
+        if setup is not None:
+            setup()
+        t0 = time.perf_counter()
+        for item in items:
+            run(item)
+        return (time.perf_counter() - t0) / len(items)
+
+    return 1e6 * statistics.median(once() for _ in range(repeats))
+
+
+def record_nominal(steps: int) -> dict:
+    """Measurements and allocation requests of the nominal run on the paper plant."""
+    env = tasks.load("paper", "nominal", task_kwargs={"time_limit": 0.02 * (steps - 1)})
+    log = run_episode(env, ControllerPolicy.for_environment(env))
+    fields = list(zip(*(log[k].tolist() for k in ("t", "x", "z", "theta", "q")), log["fins"]))
+    return {
+        "duration": float(log["t"][-1]),
+        "fields": fields,  # (t, x, z, theta, q, fins) per step
+        "measurements": [Measurement(t, x, z, theta, q, fins) for t, x, z, theta, q, fins in fields],
+        "requests": list(zip(log["tau_qd"].tolist(), log["u_hat"].tolist())),
+    }
+
+
+def time_steps(rec: dict, repeats: int) -> dict:
+    """One control step (controller + allocation) of each controller, us."""
+    out = {}
+    meas = rec["measurements"]
+    for name in ("proposed", "pid", "smc"):
+        c = make_controller(name)
+        out[f"step_{name}_us"] = _per_item(c.step, meas, repeats, setup=lambda c=c: c.reset(meas[0]))
+    c = make_controller("proposed")
+
+    def build_and_step(f):
+        c.step(Measurement(t=f[0], x=f[1], z=f[2], theta=f[3], q=f[4], fins=f[5]))
+
+    out["step_with_measurement_us"] = _per_item(
+        build_and_step, rec["fields"], repeats, setup=lambda: c.reset(meas[0])
+    )
+    return out
+
+
+def time_allocation(pairs: list, repeats: int) -> dict:
+    """PIQP against the exact one-axis formula and SLSQP on the same requests, in the same run, us."""
+    alloc = FinAllocator(xi=0.5)
+    sub = pairs[:: max(1, len(pairs) // 500)]  # SLSQP is slow: 500 requests spread over the run
+    out = {
+        "piqp_us": _per_item(lambda p: alloc.allocate(*p), pairs, repeats),
+        "exact_us": _per_item(lambda p: alloc.allocate_exact(*p), pairs, repeats),
+        "slsqp_us": _per_item(lambda p: alloc.allocate_slsqp(*p), sub, 3),
+        "slsqp_default_ftol_us": _per_item(lambda p: alloc.allocate_slsqp(*p, ftol=1e-6), sub, 3),
+        "n_requests": len(pairs),
+        "n_slsqp": len(sub),
+    }
+    out["slsqp_over_piqp"] = out["slsqp_us"] / out["piqp_us"]
+    out["max_objective_diff"] = max(
+        abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u))
+        for t, u in sub
+    )
+    return out
+
+
+def report(out: dict, n: int, duration: float, repeats: int) -> None:
+    print(f"control steps replayed: {n} (a {duration:.0f} s nominal run), median of {repeats}")
+    for name in ("proposed", "pid", "smc"):
+        us = out[f"step_{name}_us"]
+        print(f"  {name:>8s} step (controller + allocation): {us:7.1f} us   target <= 50 us")
+    print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
+    print(f"allocation of eq. (39), xi = 0.5, {out['n_requests']} requests from the run:")
+    print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
+    print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
+    print(f"  scipy SLSQP ({out['n_slsqp']} requests):         {out['slsqp_us']:7.1f} us")
+    print(f"  scipy SLSQP, default ftol 1e-6:        {out['slsqp_default_ftol_us']:7.1f} us")
+    print(
+        f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
+        f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x"
+    )
+    print(f"  max |J_piqp - J_slsqp(ftol 1e-14)| = {out['max_objective_diff']:.2e}")
 
 
 def main(argv=None) -> dict:
@@ -109,102 +183,9 @@ def main(argv=None) -> dict:
     if args.errata:
         errata_table()
         return {}
-
-    # record measurements and allocation requests from the nominal closed loop
-    ctrl = make_controller("proposed")
-    log = run_paper_closed_loop(ctrl, t_final=0.02 * (args.steps - 1))
-    n = len(log.t)
-    meas = [
-        Measurement(float(log.t[k]), *log.states[k, :3], log.states[k, 5], log.applied_fins[k])
-        for k in range(n)
-    ]
-    taus = log.diagnostics["tau_qd"]
-    us = log.diagnostics["u_hat"]
-    out = {}
-
-    for name in ("proposed", "pid", "smc"):
-        c = make_controller(name)
-
-        def replay():
-            c.reset(meas[0])
-            t0 = time.perf_counter()
-            for m in meas:
-                c.step(m)
-            return (time.perf_counter() - t0) / n
-
-        out[f"step_{name}_us"] = 1e6 * _best_of(replay, args.repeats)
-
-    c = make_controller("proposed")
-    states = log.states
-
-    def replay_with_measurement():
-        c.reset(meas[0])
-        t0 = time.perf_counter()
-        for k in range(n):
-            s = states[k]
-            c.step(Measurement(float(log.t[k]), s[0], s[1], s[2], s[5], log.applied_fins[k]))
-        return (time.perf_counter() - t0) / n
-
-    out["step_with_measurement_us"] = 1e6 * _best_of(replay_with_measurement, args.repeats)
-
-    # PIQP against SLSQP on the same requests, in the same run
-    alloc = FinAllocator(xi=0.5)
-    pairs = list(zip(taus.tolist(), us.tolist()))
-
-    def piqp_run():
-        t0 = time.perf_counter()
-        for tau, u in pairs:
-            alloc.allocate(tau, u)
-        return (time.perf_counter() - t0) / len(pairs)
-
-    def exact_run():
-        t0 = time.perf_counter()
-        for tau, u in pairs:
-            alloc.allocate_exact(tau, u)
-        return (time.perf_counter() - t0) / len(pairs)
-
-    sub = pairs[:: max(1, len(pairs) // 500)]  # SLSQP is slow: 500 requests spread over the run
-
-    def slsqp_run():
-        t0 = time.perf_counter()
-        for tau, u in sub:
-            alloc.allocate_slsqp(tau, u)
-        return (time.perf_counter() - t0) / len(sub)
-
-    def slsqp_loose_run():
-        t0 = time.perf_counter()
-        for tau, u in sub:
-            alloc.allocate_slsqp(tau, u, ftol=1e-6)
-        return (time.perf_counter() - t0) / len(sub)
-
-    out["piqp_us"] = 1e6 * _best_of(piqp_run, args.repeats)
-    out["slsqp_default_ftol_us"] = 1e6 * _best_of(slsqp_loose_run, 3)
-    out["exact_us"] = 1e6 * _best_of(exact_run, args.repeats)
-    out["slsqp_us"] = 1e6 * _best_of(slsqp_run, 3)
-    out["slsqp_over_piqp"] = out["slsqp_us"] / out["piqp_us"]
-    # agreement on the sampled requests: objective difference
-    dJ = max(
-        abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u))
-        for t, u in sub
-    )
-    out["max_objective_diff"] = dJ
-
-    print(f"control steps replayed: {n} (a {log.t[-1]:.0f} s nominal run), median of {args.repeats}")
-    for name in ("proposed", "pid", "smc"):
-        print(
-            f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us"
-        )
-    print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
-    print(f"allocation of eq. (39), xi = 0.5, {len(pairs)} requests from the run:")
-    print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
-    print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
-    print(f"  scipy SLSQP ({len(sub)} requests):         {out['slsqp_us']:7.1f} us")
-    print(f"  scipy SLSQP, default ftol 1e-6:        {out['slsqp_default_ftol_us']:7.1f} us")
-    print(
-        f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
-        f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x"
-    )
-    print(f"  max |J_piqp - J_slsqp(ftol 1e-14)| = {dJ:.2e}")
+    rec = record_nominal(args.steps)
+    out = time_steps(rec, args.repeats) | time_allocation(rec["requests"], args.repeats)
+    report(out, len(rec["measurements"]), rec["duration"], args.repeats)
     return out
 
 

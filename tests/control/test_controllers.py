@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control import laws as dc
+from xauv_mj.control import guidance, laws, observers
 from xauv_mj.control.controllers import (
     DIAGNOSTIC_KEYS,
     Command,
@@ -67,7 +67,7 @@ def test_make_controller():
         make_controller("lqr")
     with pytest.raises(ValueError, match="xi"):
         make_controller("proposed", xi=2.0)
-    with pytest.raises(ValueError, match="index"):
+    with pytest.raises(ValueError, match="fin number"):
         make_controller("pid", stuck_fins={7: 0.0})
     with pytest.raises(ValueError, match="f_los"):
         ControlOptions(f_los="other")
@@ -81,7 +81,7 @@ def test_make_controller():
 def test_gains_are_section_4_1():
     g = ProposedGains()
     k = g.kinematic
-    assert (k.k1, k.delta, k.k2, k.k3) == (1.75, 2.772, 0.5, 2.0)
+    assert (k.k1, k.lookahead, k.k2, k.k3) == (1.75, 2.772, 0.5, 2.0)
     assert (g.observer.k4, g.observer.k5, g.observer.k6) == (2.5, 2.5, 2.5)
     assert dataclasses.astuple(g.surge) == (1.5, 1.0, 0.0001, 0.0001, 0.9)
     assert dataclasses.astuple(g.pitch) == (0.15, 0.5, 10.0, 10.0, 0.9)
@@ -136,52 +136,54 @@ def test_terminal_sliding_law_enforces_the_reaching_law():
     """With the model exact, (31) makes s' = -mu s - sigma |s|^r tanh(s), eq. (30)."""
     s, z, f, yd, dh, s0, t, g = 0.3, -0.2, 0.05, 0.01, 0.02, 0.4, 1.3, 1 / 31.41
     c, lam, mu, sig, r = 1.5, 1.0, 0.7, 0.2, 0.9
-    X = dc.terminal_sliding_law(s, z, f, yd, dh, s0, t, g, c, lam, mu, sig, r)
+    X = laws.terminal_sliding_law(s, z, f, yd, dh, s0, t, g, c, lam, mu, sig, r)
     s_dot = f + g * X + dh - yd + c * math.tanh(z) + lam * s0 * math.exp(-lam * t)  # eq. (29)
     assert s_dot == pytest.approx(-mu * s - sig * abs(s) ** r * math.tanh(s), abs=1e-14)
 
 
 def test_smc_and_pid_laws_as_printed():
-    X = dc.smc_law(0.2, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 1.5, 1.0, 8.0, 1.0)
+    X = laws.smc_law(0.2, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 1.5, 1.0, 8.0, 1.0)
     assert pytest.approx((-8 * 0.2 - 1.0 - 1.5 * 0.1) / 0.5) == X
-    assert dc.smc_law(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1, 1, 1, 5.0) == 0.0  # sign(0) = 0
-    assert dc.pid_law(0.1, 2.0, -0.3, 25.0, 0.01, 1.0) == pytest.approx(-(2.5 + 0.02 - 0.3))
+    assert laws.smc_law(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1, 1, 1, 5.0) == 0.0  # sign(0) = 0
+    assert laws.pid_law(0.1, 2.0, -0.3, 25.0, 0.01, 1.0) == pytest.approx(-(2.5 + 0.02 - 0.3))
     assert (
-        dc.saturate(7.0, 6.48) == 6.48 and dc.saturate(-9.0, 6.48) == -6.48 and dc.saturate(1.0, 6.48) == 1.0
+        laws.saturate(7.0, 6.48) == 6.48
+        and laws.saturate(-9.0, 6.48) == -6.48
+        and laws.saturate(1.0, 6.48) == 1.0
     )
 
 
 def test_anti_windup_compensator():
     k, th, g_u = 1.0, 0.01, 1 / 31.41
     # printed dead zone: from varsigma = 0 the state never moves, whatever dX is
-    assert dc.anti_windup_step(0.0, 0.02, -3.0, -0.5, g_u, k, th) == 0.0
+    assert laws.anti_windup_step(0.0, 0.02, -3.0, -0.5, g_u, k, th) == 0.0
     # without saturation it decays at rate k until the dead zone, then stays
     v, t = 1.0, 0.0
     while t < 2.0 - 1e-12:
-        v = dc.anti_windup_step(v, 0.02, 0.0, 0.0, g_u, k, th)
+        v = laws.anti_windup_step(v, 0.02, 0.0, 0.0, g_u, k, th)
         t += 0.02
     assert v == pytest.approx(math.exp(-2.0), rel=2e-3)  # Euler in 20 substeps of 1 ms
     for _ in range(1000):
-        v = dc.anti_windup_step(v, 0.02, 0.0, 0.0, g_u, k, th)
+        v = laws.anti_windup_step(v, 0.02, 0.0, 0.0, g_u, k, th)
     assert th * math.exp(-0.001 * k) <= v < th  # parked just inside the dead zone
     # leaky inner branch: leaves zero, and the singular term keeps it near the dead zone (k > 1/2)
     v, seen = 0.0, []
     for _ in range(500):
-        v = dc.anti_windup_step(v, 0.02, -3.0, -0.5, g_u, k, th, inner="leaky")
+        v = laws.anti_windup_step(v, 0.02, -3.0, -0.5, g_u, k, th, inner="leaky")
         seen.append(v)
     # inside the dead zone it moves against the saturation (dX < 0) ...
-    assert dc.anti_windup_rate(0.0, -3.0, -0.5, g_u, k, th, inner="leaky") == -3.0
+    assert laws.anti_windup_rate(0.0, -3.0, -0.5, g_u, k, th, inner="leaky") == -3.0
     # ... but on leaving it the singular term a/|varsigma| >> |dX| throws it back: trapped at O(theta)
     assert max(abs(x) for x in seen) <= 2 * th
     # far outside the dead zone the rate is the printed expression
-    r = dc.anti_windup_rate(-2.0, -1.0, 0.5, g_u, k, th)
+    r = laws.anti_windup_rate(-2.0, -1.0, 0.5, g_u, k, th)
     a = abs(g_u * 0.5 * -1.0) + 0.5
     assert r == pytest.approx(2.0 + a / 2.0 - 1.0)
 
 
-def test_inlined_observer_rates_match_the_library_functions():
-    """The controller's hot path inlines (10)-(11) and (24)-(26); check it against observers.py."""
-    from xauv_mj.control import observers as ob
+def test_step_feeds_the_observers_the_right_signals():
+    """The rates a step leaves for the next interval are (10)-(11) at the estimates and (24)-(26)
+    with sat(X_T) and the commanded fins: the stages are wired to the right arguments."""
     from xauv_mj.vehicle.paper_model import f_q, f_u, f_w
 
     c = make_controller("proposed")
@@ -192,16 +194,39 @@ def test_inlined_observer_rates_match_the_library_functions():
     cmd = c.step(m1)
     st, d, p = c.state, c.diagnostics(), c.params
     pp = c.trajectory.evaluate(0.02)
-    dpu, dpw = ob.eso_rates(
-        d["u_hat"], d["w_hat"], m1.theta, pp.v_d, pp.U_d, pp.kappa, d["x_e"], d["z_e"], 1.75
+    rates = guidance.error_rates(
+        d["u_hat"], d["w_hat"], m1.theta, pp.v_d, pp.U_d, pp.kappa, d["x_e"], d["z_e"]
     )
-    assert (st.dp_u, st.dp_w) == pytest.approx((dpu, dpw), rel=1e-12, abs=1e-15)
+    # the same floating-point operations on the same inputs: exact
+    assert (st.dp_u, st.dp_w) == observers.eso_rates(*rates, 1.75)
     uh, wh = d["u_hat"], d["w_hat"]
     u2 = uh * uh
-    tau_w = u2 * float(np.dot(p.Z_fins, cmd.fins))
+    tau_w = u2 * float(np.dot(p.Z_fins, cmd.fins))  # eq. (4) written independently
     tau_q = u2 * float(np.dot(p.M_fins, cmd.fins))
     args = (p, m1.theta, uh, wh, m1.q)
-    assert st.dm_u == pytest.approx(ob.dob_rate(f_u(*args), cmd.thrust / p.m_u, d["d_u_hat"], 2.5), rel=1e-12)
-    assert st.dm_w == pytest.approx(ob.dob_rate(f_w(*args), tau_w / p.m_w, d["d_w_hat"], 2.5), rel=1e-12)
-    assert st.dm_q == pytest.approx(ob.dob_rate(f_q(*args), tau_q / p.I_q, d["d_q_hat"], 2.5), rel=1e-12)
+    # rel 1e-12: the dot products above sum in another order than eq. (4)'s code
+    assert st.daux_u == pytest.approx(
+        observers.dob_rate(f_u(*args), cmd.thrust / p.m_u, d["d_u_hat"], 2.5), rel=1e-12
+    )
+    assert st.daux_w == pytest.approx(
+        observers.dob_rate(f_w(*args), tau_w / p.m_w, d["d_w_hat"], 2.5), rel=1e-12
+    )
+    assert st.daux_q == pytest.approx(
+        observers.dob_rate(f_q(*args), tau_q / p.I_q, d["d_q_hat"], 2.5), rel=1e-12
+    )
     assert d["tau_q"] == pytest.approx(tau_q, rel=1e-12)
+
+
+def test_controllers_take_no_control_period():
+    # The controller steps at the measurements' times; a period of its own would be a second
+    # definition of the environment's control timestep.
+    with pytest.raises(TypeError, match="dt"):
+        make_controller("proposed", dt=0.02)
+
+
+def test_anti_windup_gains_are_checked_by_name():
+    from xauv_mj.control.gains import AntiWindupGains
+
+    gains = dataclasses.replace(ProposedGains(), anti_windup=AntiWindupGains(dead_zone=0.0))
+    with pytest.raises(ValueError, match="dead_zone"):
+        ProposedController(gains)

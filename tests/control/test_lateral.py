@@ -45,8 +45,8 @@ def test_default_gains_are_the_stated_design():
     assert g.k_p / (2.0 * math.sqrt(ROLL_STIFFNESS * ROLL_INERTIA)) == pytest.approx(0.7)
     with pytest.raises(ValueError, match="k_r"):
         LateralGains(k_r=-1.0)
-    with pytest.raises(ValueError, match="delta_h"):
-        LateralGains(delta_h=0.0)
+    with pytest.raises(ValueError, match="lateral_lookahead"):
+        LateralGains(lateral_lookahead=0.0)
 
 
 def test_signs_of_guidance_and_laws():
@@ -55,7 +55,7 @@ def test_signs_of_guidance_and_laws():
     # starboard of the plane (y > 0): steer to port (psi_d < 0, LOS psi_d = -atan(y / Delta_h)),
     # so the yaw moment turns the nose to port (N < 0; z down, yaw positive to starboard)
     K, N = h.step(0.0, 1.5, 0.0, 0.0, 0.0, 0.0)
-    assert h.psi_d == pytest.approx(-math.atan(1.5 / g.delta_h)) and N < 0.0 and K == 0.0
+    assert h.psi_d == pytest.approx(-math.atan(1.5 / g.lateral_lookahead)) and N < 0.0 and K == 0.0
     h.reset(0.0)
     K, N = h.step(0.0, 0.0, 0.2, 0.1, 0.3, 0.05)  # nose right, rolled starboard-down, rates positive
     assert pytest.approx(-g.k_psi * 0.2 - g.k_r * 0.05) == N
@@ -101,7 +101,7 @@ def test_yaw_loop_follows_the_design_model():
 def test_policy_modes_and_what_the_hold_reads():
     env = tasks.load("mujoco-6dof", "nominal", task_kwargs=dict(time_limit=1.0, observe_velocities=True))
     policy = ControllerPolicy.for_environment(env)
-    assert policy.lateral == "hold" and policy.allocator3 is not None
+    assert policy.lateral_hold is not None and policy.allocator3 is not None
     ts = env.reset()
     for _ in range(5):
         rec = Recording(ts.observation)
@@ -112,15 +112,17 @@ def test_policy_modes_and_what_the_hold_reads():
     d = policy.diagnostics()
     assert {"psi_d", "K_d", "N_d", "tau_qd"} <= set(d)
     planar = tasks.load("mujoco", "nominal", task_kwargs=dict(time_limit=1.0))
-    assert ControllerPolicy.for_environment(planar).lateral == "none"
+    assert ControllerPolicy.for_environment(planar).lateral_hold is None
+    assert ControllerPolicy.for_environment(env, lateral_hold=False).lateral_hold is None
     with pytest.raises(ValueError, match="free"):
-        ControllerPolicy.for_environment(planar, lateral="hold")
-    with pytest.raises(ValueError, match="lateral mode"):
-        ControllerPolicy.for_environment(env, lateral="yaw")
+        ControllerPolicy.for_environment(planar, lateral_hold=True)
+    with pytest.raises(ValueError, match="lateral_hold"):
+        ControllerPolicy.for_environment(env, lateral_hold="yaw")
 
 
-def _run(task, lateral, time_limit=None):
-    r = runner.run(task, "proposed", "mujoco-6dof", policy_kwargs={"lateral": lateral}, time_limit=time_limit)
+def _run(task, lateral_hold, time_limit=None):
+    kwargs = {"lateral_hold": lateral_hold}
+    r = runner.run(task, "proposed", "mujoco-6dof", policy_kwargs=kwargs, time_limit=time_limit)
     log = r.log
     ss = log["t"] >= 50.0
     return r, log, ss
@@ -131,7 +133,7 @@ def _deg(a):
 
 
 def test_six_dof_nominal_tracks_with_the_hold():
-    r, log, ss = _run("nominal", "hold")
+    r, log, ss = _run("nominal", True)
     # Measured 6.9 mm AVE, 18.7 mm MAX; bounds about 2x, since the plant is still being tuned.
     assert r.statistics["AVE"] <= 0.015 and r.statistics["MAX"] <= 0.045
     # Heading: measured 2.4 deg at most (start: fins saturated by the pitch demand at u = 0.1-0.7 m/s),
@@ -146,7 +148,7 @@ def test_six_dof_nominal_tracks_with_the_hold():
 def test_six_dof_nominal_drifts_without_the_hold():
     # The paper's controller alone: nothing opposes roll and yaw moments; measured -56 deg of
     # heading by 15 s and 180 deg later. This is why the hold exists.
-    r, log, _ = _run("nominal", "none", time_limit=20.0)
+    r, log, _ = _run("nominal", False, time_limit=20.0)
     assert _deg(log["yaw"]) > 20.0
 
 
@@ -157,7 +159,7 @@ def test_six_dof_stuck_fin_case5_excursions_are_bounded():
     # reach at most 1.52 u^2 N m of pitch moment (a linear programme; fins at -10, -30, +30 deg),
     # less than the 1.80 N m trim of planar case 5 (fins 2-4 at 19.2 deg), so the allocator's
     # yaw-first priority gives up depth (AVE 7.5 m, deeper than the reference).
-    r, log, ss = _run("case5", "hold")
+    r, log, ss = _run("case5", True)
     assert _deg(log["yaw"]) <= 6.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 8.0
     assert np.max(np.abs(log["y"])) <= 0.3
     assert np.all(log["fins"][:, 0] == pytest.approx(10.0 * _DEG, abs=1e-9))
@@ -166,6 +168,6 @@ def test_six_dof_stuck_fin_case5_excursions_are_bounded():
 def test_six_dof_two_stuck_fins_case8_tracks_with_the_hold():
     # Fins 1 and 2 stuck at 0: yaw and roll share delta_3 + delta_4. Measured 6.5 mm AVE, yaw
     # 2.1 deg, roll 12.2 deg (start) and 2.8 deg after 50 s; bounds about 2x (1.6x on the start roll).
-    r, log, ss = _run("case8", "hold")
+    r, log, ss = _run("case8", True)
     assert r.statistics["AVE"] <= 0.015
     assert _deg(log["yaw"]) <= 5.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 6.0

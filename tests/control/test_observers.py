@@ -35,7 +35,8 @@ def _run_eso(body, t_final=40.0):
         u, w, th = body(float(t))
         eu.append(u_hat - u)
         ew.append(w_hat - w)
-        dpu, dpw = ob.eso_rates(u_hat, w_hat, th, p.v_d, p.U_d, p.kappa, x_e, z_e, K1)
+        rates = g.error_rates(u_hat, w_hat, th, p.v_d, p.U_d, p.kappa, x_e, z_e)
+        dpu, dpw = ob.eso_rates(*rates, K1)
         p_u += DT * dpu
         p_w += DT * dpw
     return ts, np.array(eu), np.array(ew)
@@ -84,12 +85,12 @@ def _run_dob(d_fn, k=2.5, t_final=40.0):
         atol=1e-12,
     )
     y = sol.y[0]
-    m = ob.dob_init(y[0], 0.0, k)
+    aux = ob.dob_init(y[0], 0.0, k)
     err = []
     for i, t in enumerate(ts):
-        d_hat = ob.dob_output(m, y[i], k)
+        d_hat = ob.dob_output(aux, y[i], k)
         err.append(d_hat - d_fn(float(t)))
-        m += DT * ob.dob_rate(f(y[i]), gain * math.sin(0.2 * float(t)), d_hat, k)
+        aux += DT * ob.dob_rate(f(y[i]), gain * math.sin(0.2 * float(t)), d_hat, k)
     return ts, np.array(err)
 
 

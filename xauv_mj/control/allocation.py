@@ -76,18 +76,7 @@ def exact_allocation(
     """
     xi = check_xi(xi)
     check_finite("tau_qd", tau_qd)
-    b = np.asarray(b, dtype=float)
-    lo = np.asarray(lower, dtype=float)
-    hi = np.asarray(upper, dtype=float)
-    check_finite("b", b)
-    check_finite("lower", lo)
-    check_finite("upper", hi)
-    if not (b.ndim == 1 and lo.shape == b.shape and hi.shape == b.shape):
-        raise ValueError(
-            f"b, lower and upper must be vectors of one length, got {b.shape}, {lo.shape}, {hi.shape}"
-        )
-    if np.any(lo > hi):
-        raise ValueError(f"lower must not exceed upper, got lower={lo!r}, upper={hi!r}")
+    b, lo, hi = _check_box(b, lower, upper)
     w = 1.0 - xi if w is None else float(w)
     if not (math.isfinite(w) and w >= 0.0):
         raise ValueError(f"effort weight w must be finite and >= 0, got {w!r}")
@@ -121,6 +110,22 @@ def exact_allocation(
         out[free] = np.where(kappa * bf > 0, hf, lf)
         return out
     return np.clip(kappa * b, lo, hi)
+
+
+def _check_box(b, lower, upper) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """b, lower and upper as finite float vectors of one length with lower <= upper, else ValueError."""
+    b = np.asarray(b, dtype=float)
+    lo = np.asarray(lower, dtype=float)
+    hi = np.asarray(upper, dtype=float)
+    for name, value in (("b", b), ("lower", lo), ("upper", hi)):
+        check_finite(name, value)
+    if not (b.ndim == 1 and lo.shape == b.shape and hi.shape == b.shape):
+        raise ValueError(
+            f"b, lower and upper must be vectors of one length, got {b.shape}, {lo.shape}, {hi.shape}"
+        )
+    if np.any(lo > hi):
+        raise ValueError(f"lower must not exceed upper, got lower={lo!r}, upper={hi!r}")
+    return b, lo, hi
 
 
 class _BoxAllocator:

@@ -24,22 +24,17 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
-import operator
 from collections.abc import Mapping
 
 import numpy as np
 
-from xauv_mj.control import guidance
-from xauv_mj.control import laws as dc
+from xauv_mj.control import guidance, laws, observers
 from xauv_mj.control.allocation import FinAllocator, check_xi
 from xauv_mj.control.gains import PIDGains, ProposedGains, SMCGains
 from xauv_mj.control.trajectory import Sinusoid, Trajectory
-from xauv_mj.vehicle.paper_model import f_q as _f_q
-from xauv_mj.vehicle.paper_model import f_u as _f_u
-from xauv_mj.vehicle.paper_model import f_w as _f_w
+from xauv_mj.errors import N_FINS, check_finite
+from xauv_mj.vehicle.paper_model import f_q, f_u, f_w, fin_force_moment
 from xauv_mj.vehicle.params import VehicleParams
-
-_MEAS_SCALARS = ("t", "x", "z", "theta", "q")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,30 +53,20 @@ class Measurement:
     fins: np.ndarray
 
     def __post_init__(self):
-        try:  # all five at once (built once per control step); the loop below names a bad one
-            ok = (
-                math.isfinite(self.t)
-                and math.isfinite(self.x)
-                and math.isfinite(self.z)
-                and math.isfinite(self.theta)
-                and math.isfinite(self.q)
-            )
+        try:
+            finite = all(map(math.isfinite, (self.t, self.x, self.z, self.theta, self.q)))
         except TypeError:
-            ok = False
-        if not ok:
-            for name in _MEAS_SCALARS:
-                v = getattr(self, name)
-                try:
-                    ok = math.isfinite(v)
-                except TypeError:
-                    ok = False
-                if not ok:
-                    raise ValueError(f"measurement {name} must be a finite number, got {v!r}")
+            finite = False
+        if not finite:  # name the first bad entry
+            for name in ("t", "x", "z", "theta", "q"):
+                value = getattr(self, name)
+                if not isinstance(value, (int, float)):
+                    raise ValueError(f"measurement {name} must be a finite number, got {value!r}")
+                check_finite(f"measurement {name}", value)
         fins = np.array(self.fins, dtype=float)
-        if fins.shape != (4,):
+        if fins.shape != (N_FINS,):
             raise ValueError(f"measurement fins must have shape (4,), got {fins.shape}")
-        f1, f2, f3, f4 = fins.tolist()
-        if not math.isfinite(f1 + f2 + f3 + f4):  # a NaN or inf anywhere makes the sum non-finite
+        if not np.isfinite(fins).all():
             raise ValueError(f"measurement fins must be finite, got {fins!r}")
         fins.flags.writeable = False
         object.__setattr__(self, "fins", fins)
@@ -146,12 +131,13 @@ class ControllerState:
     first: bool = True  # the next step is the first after reset: record s(0)
     t0: float = 0.0  # s, time of reset
     t_prev: float = 0.0  # s, time of the previous step
-    # ESOs (10)-(11) and DOBs (24)-(26)
+    # ESO states p_u, p_w of (10)-(11), m/s, and the DOBs' auxiliary states m_u, m_w, m_q of
+    # (24)-(26) (named aux_ here: m_u is also the surge mass in VehicleParams)
     p_u: float = 0.0
     p_w: float = 0.0
-    m_u: float = 0.0
-    m_w: float = 0.0
-    m_q: float = 0.0
+    aux_u: float = 0.0
+    aux_w: float = 0.0
+    aux_q: float = 0.0
     # surface / PID integrals and initial surface offsets
     I_u: float = 0.0
     I_q: float = 0.0
@@ -167,9 +153,9 @@ class ControllerState:
     # rates computed at the previous step, applied over the next interval (Euler, ZOH)
     dp_u: float = 0.0
     dp_w: float = 0.0
-    dm_u: float = 0.0
-    dm_w: float = 0.0
-    dm_q: float = 0.0
+    daux_u: float = 0.0
+    daux_w: float = 0.0
+    daux_q: float = 0.0
     dI_u: float = 0.0
     dI_q: float = 0.0
     dX: float = 0.0  # sat(X_T) - X_T
@@ -204,7 +190,6 @@ DIAGNOSTIC_KEYS = (
     "tau_qd", "tau_q", "x_e", "z_e", "v_e", "v_los", "alpha", "alpha_dot", "f", "s_u", "s_q",
     "varsigma", "thrust_unsat", "thrust", "alloc_status",
 )  # fmt: skip
-_diagnostic_values = operator.attrgetter(*DIAGNOSTIC_KEYS)  # state -> tuple, one C call
 
 
 class _TrackingController(abc.ABC):
@@ -219,41 +204,21 @@ class _TrackingController(abc.ABC):
         trajectory: Trajectory | None = None,
         xi: float = 0.5,
         stuck_fins: Mapping[int, float] | None = None,
-        dt: float = 0.02,
         options: ControlOptions = ControlOptions(),
     ):
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be positive and finite, got {dt!r}")
-        if isinstance(options, Mapping):
-            known = {f.name for f in dataclasses.fields(ControlOptions)}
-            unknown = sorted(set(options) - known)
-            if unknown:
-                raise ValueError(f"unknown control options {unknown}; expected some of {sorted(known)}")
-            options = ControlOptions(**options)
-        if not isinstance(options, ControlOptions):
-            raise ValueError(f"options must be a ControlOptions, got {options!r}")
         self.gains = gains
         self.params = params
         self.trajectory = Sinusoid() if trajectory is None else trajectory
-        self.dt = float(dt)
-        self.options = options
+        self.options = _control_options(options)
         self.allocator = FinAllocator(
-            params, xi=check_xi(xi), stuck_fins=stuck_fins, units=options.allocation_units
+            params, xi=check_xi(xi), stuck_fins=stuck_fins, units=self.options.allocation_units
         )
         self._fin_allocation = None  # None: eq. (39) by self.allocator; see set_fin_allocation
+        # input gains g_u = 1/m_u, g_w = 1/m_w, g_q = 1/I_q of eq. (23)
+        self.g_u = 1.0 / params.m_u
+        self.g_w = 1.0 / params.m_w
+        self.g_q = 1.0 / params.I_q
         self.state = ControllerState()
-        # constants of the hot path, as plain floats
-        self._g_u = 1.0 / params.m_u
-        self._g_w = 1.0 / params.m_w
-        self._g_q = 1.0 / params.I_q
-        self._Xmax = float(params.thrust_max)
-        self._Z = tuple(float(v) for v in params.Z_uud)
-        self._M = tuple(float(v) for v in params.M_uud)
-        self._corrected = options.f_los == "corrected"
-        self._f_tol = float(options.f_tol)
-        self._couple = options.varsigma_coupling == "control"
-        self._dob_measured = options.dob_fins == "measured"
-        self._conditional = options.surge_integral == "conditional"
 
     # public API ----------------------------------------------------------------------------
     @property
@@ -280,166 +245,161 @@ class _TrackingController(abc.ABC):
         The sliding-surface offsets s(0) are set to the initial tracking errors at the first
         step (erratum 8), so s(t0) = 0.
         """
-        m = _check(measurement)
+        meas = _check(measurement)
         kin = self.gains.kinematic
         obs = self.gains.observer
         st = ControllerState()
-        pp = self.trajectory.evaluate(m.t)
-        x_e, z_e = guidance.frenet_errors(m.x, m.z, pp.x_d, pp.z_d, pp.v_d)
+        path = self.trajectory.evaluate(meas.t)
+        x_e, z_e = guidance.frenet_errors(meas.x, meas.z, path.x_d, path.z_d, path.v_d)
         u0, w0 = self.options.u_hat0, self.options.w_hat0
-        st.p_u = u0 - kin.k1 * x_e
-        st.p_w = w0 - kin.k1 * z_e
-        # d_hat(0) = 0
-        st.m_u = -obs.k4 * u0
-        st.m_w = -obs.k5 * w0
-        st.m_q = -obs.k6 * m.q
+        st.p_u, st.p_w = observers.eso_init(x_e, z_e, u0, w0, kin.k1)
+        st.aux_u = observers.dob_init(u0, 0.0, obs.k4)  # d_hat(0) = 0
+        st.aux_w = observers.dob_init(w0, 0.0, obs.k5)
+        st.aux_q = observers.dob_init(meas.q, 0.0, obs.k6)
         st.alpha_prev = math.atan2(w0, u0)
-        st.t0 = st.t_prev = m.t
+        st.t0 = st.t_prev = meas.t
         st.initialised = True
-        st.first = True
         self.state = st
 
     def diagnostics(self) -> dict[str, float]:
         """The last step's internal signals, as floats (keys: :data:`DIAGNOSTIC_KEYS`)."""
-        return dict(zip(DIAGNOSTIC_KEYS, self.diagnostic_values()))
-
-    def diagnostic_values(self) -> list[float]:
-        """The values of :meth:`diagnostics` in :data:`DIAGNOSTIC_KEYS` order, without the dict."""
-        return list(map(float, _diagnostic_values(self.state)))
+        return {key: getattr(self.state, key) for key in DIAGNOSTIC_KEYS}
 
     def step(self, measurement: Measurement) -> Command:
         """One control step: the thrust and fin angles for the interval that starts now."""
-        m = _check(measurement)
+        meas = _check(measurement)
+        if not self.state.initialised:
+            self.reset(meas)
         st = self.state
-        if not st.initialised:
-            self.reset(m)
-            st = self.state
-        h = m.t - st.t_prev
+        h = meas.t - st.t_prev
         if h < 0.0:
-            raise ValueError(f"measurement t = {m.t!r} is earlier than the previous step's {st.t_prev!r}")
-        kin = self.gains.kinematic
-        obs = self.gains.observer
-        first = st.first
+            raise ValueError(f"measurement t = {meas.t!r} is earlier than the previous step's {st.t_prev!r}")
         if h > 0.0:
             self._advance(st, h)
-        theta, q = m.theta, m.q
-        # kinematics: errors (5)-(6), ESO outputs (10)-(11), LOS (12), law (13)-(15)
-        pp = self.trajectory.evaluate(m.t)
-        v_d, U_d, kappa = pp.v_d, pp.U_d, pp.kappa
-        cvd, svd = math.cos(v_d), math.sin(v_d)
-        ex, ez = m.x - pp.x_d, m.z - pp.z_d
-        x_e = cvd * ex - svd * ez
-        z_e = svd * ex + cvd * ez
-        k1 = kin.k1
-        u_hat = st.p_u + k1 * x_e
-        w_hat = st.p_w + k1 * z_e
-        alpha = math.atan2(w_hat, u_hat)  # erratum 4: from the estimates
-        v_e = guidance.wrap_angle(theta - alpha - v_d)
-        delta = kin.delta
-        v_los = math.atan(z_e / delta)
-        ct, stt = math.cos(theta - v_d), math.sin(theta - v_d)
-        x_e_dot = u_hat * ct + w_hat * stt - U_d * (1.0 + kappa * z_e)
-        z_e_dot = -u_hat * stt + w_hat * ct + kappa * U_d * x_e
-        v_los_dot = delta * z_e_dot / (delta * delta + z_e * z_e)
-        alpha_dot = guidance.wrap_angle(alpha - st.alpha_prev) / h if h > 0.0 else 0.0
-        if self._corrected:
-            f = guidance.f_corrected(v_e, v_los, u_hat)
-        else:
-            f = guidance.f_printed(v_e, v_los, self._f_tol)
-        cos_a = math.cos(alpha)
-        u_d = (-kin.k2 * x_e + U_d) * cos_a / math.cos(v_e)
-        q_d = alpha_dot + kappa * U_d + v_los_dot - kin.k3 * (v_e - v_los) + z_e * f / cos_a
-        if first:
-            u_d_dot = q_d_dot = 0.0
-        else:
-            u_d_dot = (u_d - st.u_d_prev) / h if h > 0.0 else st.u_d_dot
-            q_d_dot = (q_d - st.q_d_prev) / h if h > 0.0 else st.q_d_dot
-        z_u = u_hat - u_d
-        z_q = q - q_d
-        if first:
-            if self.options.s0 == "initial_error":
-                st.s_u0, st.s_q0 = z_u, z_q
-            else:
-                st.s_u0 = st.s_q0 = 0.0
-            st.z_u_prev, st.z_q_prev = z_u, z_q
-        # disturbance observers (24)-(26), at the estimated velocities
-        d_u_hat = st.m_u + obs.k4 * u_hat
-        d_w_hat = st.m_w + obs.k5 * w_hat
-        d_q_hat = st.m_q + obs.k6 * q
-        p = self.params
-        fu = _f_u(p, theta, u_hat, w_hat, q)
-        fw = _f_w(p, theta, u_hat, w_hat, q)
-        fq = _f_q(p, theta, u_hat, w_hat, q)
-        t_rel = m.t - st.t0
-        # dynamics laws (subclass)
-        X_law, dI_u, s_u = self._surge(st, z_u, fu, u_d_dot, d_u_hat, t_rel, h)
-        tau_qd, dI_q, s_q = self._pitch(st, z_q, fq, q_d_dot, d_q_hat, t_rel, h)
-        X_unsat = X_law + st.varsigma if self._couple else X_law
-        Xmax = self._Xmax
-        X_sat = Xmax if X_unsat > Xmax else (-Xmax if X_unsat < -Xmax else X_unsat)
-        alloc = self._fin_allocation
-        fins, status = self.allocator.allocate(tau_qd, u_hat) if alloc is None else alloc(tau_qd, u_hat)
-        # rates for the next interval
-        dfins = m.fins if self._dob_measured else fins
-        d1, d2, d3, d4 = dfins.tolist() if type(dfins) is np.ndarray else (float(v) for v in dfins)
-        u2 = u_hat * u_hat
-        Z, M = self._Z, self._M
-        tau_w = u2 * (Z[0] * d1 + Z[1] * d2 + Z[2] * d3 + Z[3] * d4)
-        tau_q = u2 * (M[0] * d1 + M[1] * d2 + M[2] * d3 + M[3] * d4)
-        st.dp_u = -k1 * x_e_dot
-        st.dp_w = -k1 * z_e_dot
-        st.dm_u = -obs.k4 * (fu + self._g_u * X_sat + d_u_hat)
-        st.dm_w = -obs.k5 * (fw + self._g_w * tau_w + d_w_hat)
-        st.dm_q = -obs.k6 * (fq + self._g_q * tau_q + d_q_hat)
-        if self._conditional and X_sat != X_unsat:
-            dI_u = 0.0
-        st.dI_u, st.dI_q = dI_u, dI_q
-        st.dX = X_sat - X_unsat
-        # memory and diagnostics
-        st.first = False
-        st.t_prev = m.t
-        st.alpha_prev = alpha
-        st.u_d_prev, st.q_d_prev = u_d, q_d
-        st.z_u_prev, st.z_q_prev = z_u, z_q
-        st.u_hat, st.w_hat = u_hat, w_hat
-        st.d_u_hat, st.d_w_hat, st.d_q_hat = d_u_hat, d_w_hat, d_q_hat
-        st.u_d, st.q_d, st.u_d_dot, st.q_d_dot = u_d, q_d, u_d_dot, q_d_dot
-        st.tau_qd, st.tau_q = tau_qd, tau_q
-        st.x_e, st.z_e, st.v_e, st.v_los = x_e, z_e, v_e, v_los
-        st.alpha, st.alpha_dot, st.f = alpha, alpha_dot, f
-        st.s_u, st.s_q = s_u, s_q
-        st.thrust_unsat, st.thrust = X_unsat, X_sat
+        self._kinematics(st, meas, h)
+        drift = self._observe(st, meas)
+        thrust = self._laws(st, meas, drift, h)
+        allocate = self.allocator.allocate if self._fin_allocation is None else self._fin_allocation
+        fins, status = allocate(st.tau_qd, st.u_hat)
+        self._dob_rates(st, meas, drift, thrust, fins)
         st.alloc_status = float(status)
-        return Command(X_sat, fins)
+        st.first = False
+        st.t_prev = meas.t
+        return Command(thrust, fins)
 
-    # internals -----------------------------------------------------------------------------
+    # stages of a step ----------------------------------------------------------------------
     def _advance(self, st: ControllerState, h: float) -> None:
+        """Integrate the observer and integral states over h with the rates held (explicit Euler)."""
         st.p_u += h * st.dp_u
         st.p_w += h * st.dp_w
-        st.m_u += h * st.dm_u
-        st.m_w += h * st.dm_w
-        st.m_q += h * st.dm_q
+        st.aux_u += h * st.daux_u
+        st.aux_w += h * st.daux_w
+        st.aux_q += h * st.daux_q
         st.I_u += h * st.dI_u
         st.I_q += h * st.dI_q
 
-    @abc.abstractmethod
-    def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
-        """The thrust command X_T (N) of the surge law."""
+    def _kinematics(self, st: ControllerState, meas: Measurement, h: float) -> None:
+        """Errors (5)-(8), ESO (10)-(11), LOS (12) and the kinematic law (13)-(15): u_d, q_d."""
+        kin = self.gains.kinematic
+        path = self.trajectory.evaluate(meas.t)
+        x_e, z_e = guidance.frenet_errors(meas.x, meas.z, path.x_d, path.z_d, path.v_d)
+        u_hat, w_hat = observers.eso_output(st.p_u, st.p_w, x_e, z_e, kin.k1)
+        alpha = math.atan2(w_hat, u_hat)  # erratum 4: from the estimates
+        v_e = guidance.wrap_angle(meas.theta - alpha - path.v_d)
+        v_los = guidance.los_angle(z_e, kin.lookahead)
+        x_e_dot, z_e_dot = guidance.error_rates(
+            u_hat, w_hat, meas.theta, path.v_d, path.U_d, path.kappa, x_e, z_e
+        )
+        v_los_dot = guidance.los_rate(z_e, z_e_dot, kin.lookahead)
+        alpha_dot = guidance.wrap_angle(alpha - st.alpha_prev) / h if h > 0.0 else 0.0
+        if self.options.f_los == "corrected":
+            f = guidance.f_corrected(v_e, v_los, u_hat)
+        else:
+            f = guidance.f_printed(v_e, v_los, self.options.f_tol)
+        u_d = guidance.desired_surge(x_e, path.U_d, alpha, v_e, kin.k2)
+        q_d = guidance.desired_pitch_rate(
+            alpha_dot, path.kappa, path.U_d, v_los_dot, v_e, v_los, z_e, f, alpha, kin.k3
+        )
+        if st.first:
+            st.u_d_dot = st.q_d_dot = 0.0
+        elif h > 0.0:  # backward differences; at h = 0 the previous step's values stand
+            st.u_d_dot = (u_d - st.u_d_prev) / h
+            st.q_d_dot = (q_d - st.q_d_prev) / h
+        st.dp_u, st.dp_w = observers.eso_rates(x_e_dot, z_e_dot, kin.k1)
+        st.x_e, st.z_e, st.u_hat, st.w_hat = x_e, z_e, u_hat, w_hat
+        st.alpha, st.alpha_dot, st.v_e, st.v_los, st.f = alpha, alpha_dot, v_e, v_los, f
+        st.u_d, st.q_d = u_d, q_d
+        st.alpha_prev, st.u_d_prev, st.q_d_prev = alpha, u_d, q_d
+
+    def _observe(self, st: ControllerState, meas: Measurement) -> tuple[float, float, float]:
+        """The DOB estimates (24)-(26), stored in ``st``; returns the drifts (f_u, f_w, f_q) of (3)."""
+        obs = self.gains.observer
+        st.d_u_hat = observers.dob_output(st.aux_u, st.u_hat, obs.k4)
+        st.d_w_hat = observers.dob_output(st.aux_w, st.w_hat, obs.k5)
+        st.d_q_hat = observers.dob_output(st.aux_q, meas.q, obs.k6)
+        state = (self.params, meas.theta, st.u_hat, st.w_hat, meas.q)  # at the estimated velocities
+        return f_u(*state), f_w(*state), f_q(*state)
+
+    def _laws(self, st: ControllerState, meas: Measurement, drift, h: float) -> float:
+        """The dynamics laws (subclass), saturation (32) and the integral rates; returns sat(X_T)."""
+        fu, _, fq = drift
+        z_u = st.u_hat - st.u_d
+        z_q = meas.q - st.q_d
+        if st.first:
+            initial = self.options.s0 == "initial_error"
+            st.s_u0, st.s_q0 = (z_u, z_q) if initial else (0.0, 0.0)
+            st.z_u_prev, st.z_q_prev = z_u, z_q
+        t = meas.t - st.t0
+        X_law, dI_u, st.s_u = self._surge(st, z_u, fu, st.u_d_dot, st.d_u_hat, t, h)
+        st.tau_qd, st.dI_q, st.s_q = self._pitch(st, z_q, fq, st.q_d_dot, st.d_q_hat, t, h)
+        X_unsat = X_law + st.varsigma if self.options.varsigma_coupling == "control" else X_law
+        X_sat = laws.saturate(X_unsat, self.params.thrust_max)
+        if self.options.surge_integral == "conditional" and X_sat != X_unsat:
+            dI_u = 0.0
+        st.dI_u = dI_u
+        st.dX = X_sat - X_unsat
+        st.thrust_unsat, st.thrust = X_unsat, X_sat
+        st.z_u_prev, st.z_q_prev = z_u, z_q
+        return X_sat
+
+    def _dob_rates(self, st: ControllerState, meas: Measurement, drift, thrust: float, fins) -> None:
+        """The DOB rates (24)-(26) for the next interval, with the fin force and moment of eq. (4)."""
+        obs = self.gains.observer
+        fu, fw, fq = drift
+        dob_fins = meas.fins if self.options.dob_fins == "measured" else fins
+        # as floats: the state holds Python floats, not numpy scalars
+        tau_w, st.tau_q = fin_force_moment(self.params, st.u_hat, np.asarray(dob_fins).tolist())
+        st.daux_u = observers.dob_rate(fu, self.g_u * thrust, st.d_u_hat, obs.k4)
+        st.daux_w = observers.dob_rate(fw, self.g_w * tau_w, st.d_w_hat, obs.k5)
+        st.daux_q = observers.dob_rate(fq, self.g_q * st.tau_q, st.d_q_hat, obs.k6)
 
     @abc.abstractmethod
-    def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h):
-        """The desired pitch moment tau_qd (N m) of the pitch law."""
+    def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h) -> tuple[float, float, float]:
+        """(X_T (N), the surge integrand, s_u) of the surge law."""
+
+    @abc.abstractmethod
+    def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h) -> tuple[float, float, float]:
+        """(tau_qd (N m), the pitch integrand, s_q) of the pitch law."""
 
 
-def _check(m: Measurement) -> Measurement:
-    """The measurement, or ValueError if it is none.
+def _control_options(options) -> ControlOptions:
+    """``options`` as a ControlOptions (from itself or a mapping of its fields), else ValueError."""
+    if isinstance(options, Mapping):
+        known = {f.name for f in dataclasses.fields(ControlOptions)}
+        unknown = sorted(set(options) - known)
+        if unknown:
+            raise ValueError(f"unknown control options {unknown}; expected some of {sorted(known)}")
+        options = ControlOptions(**options)
+    if not isinstance(options, ControlOptions):
+        raise ValueError(f"options must be a ControlOptions, got {options!r}")
+    return options
 
-    A Measurement is frozen, its fins read-only, and __post_init__ has checked every entry, so
-    finiteness is not checked again here.
-    """
-    if not isinstance(m, Measurement):
-        raise ValueError(f"expected a Measurement, got {type(m).__name__}")
-    return m
+
+def _check(meas: Measurement) -> Measurement:
+    """The measurement, or ValueError if it is none (a Measurement has checked its entries)."""
+    if not isinstance(meas, Measurement):
+        raise ValueError(f"expected a Measurement, got {type(meas).__name__}")
+    return meas
 
 
 class ProposedController(_TrackingController):
@@ -449,32 +409,33 @@ class ProposedController(_TrackingController):
 
     def __init__(self, gains: ProposedGains = ProposedGains(), **kwargs):
         super().__init__(gains, **kwargs)
-        g = gains.anti_windup
-        if not (g.k > 0.0 and g.theta > 0.0):
-            raise ValueError(f"anti-windup k and theta must be positive, got k={g.k!r}, theta={g.theta!r}")
+        aw = gains.anti_windup
+        if not (aw.k > 0.0 and aw.dead_zone > 0.0):
+            raise ValueError(
+                f"anti-windup k and dead_zone must be positive, got k={aw.k!r}, dead_zone={aw.dead_zone!r}"
+            )
 
     def _advance(self, st, h):
         # varsigma first, with the previous step's dX and s_u (eq. (33), held over h)
         aw = self.gains.anti_windup
-        if st.dX != 0.0 or abs(st.varsigma) >= aw.theta:
-            st.varsigma = dc.anti_windup_step(
-                st.varsigma, h, st.dX, st.s_u, self._g_u, aw.k, aw.theta, self.options.awc_inner
-            )
-        _TrackingController._advance(self, st, h)  # the base integration (explicit: cheaper than super())
+        st.varsigma = laws.anti_windup_step(
+            st.varsigma, h, st.dX, st.s_u, self.g_u, aw.k, aw.dead_zone, self.options.awc_inner
+        )
+        super()._advance(st, h)
 
     def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
         g = self.gains.surge
-        s = z_u + g.c * st.I_u - st.s_u0 * math.exp(-g.lam * t)
-        X = dc.terminal_sliding_law(
-            s, z_u, fu, u_d_dot, d_hat, st.s_u0, t, self._g_u, g.c, g.lam, g.mu, g.sigma, g.r
+        s = laws.sliding_surface(z_u, st.I_u, g.c, st.s_u0, g.lam, t)
+        X = laws.terminal_sliding_law(
+            s, z_u, fu, u_d_dot, d_hat, st.s_u0, t, self.g_u, g.c, g.lam, g.mu, g.sigma, g.r
         )
         return X, math.tanh(z_u), s
 
     def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h):
         g = self.gains.pitch
-        s = z_q + g.c * st.I_q - st.s_q0 * math.exp(-g.lam * t)
-        tau = dc.terminal_sliding_law(
-            s, z_q, fq, q_d_dot, d_hat, st.s_q0, t, self._g_q, g.c, g.lam, g.mu, g.sigma, g.r
+        s = laws.sliding_surface(z_q, st.I_q, g.c, st.s_q0, g.lam, t)
+        tau = laws.terminal_sliding_law(
+            s, z_q, fq, q_d_dot, d_hat, st.s_q0, t, self.g_q, g.c, g.lam, g.mu, g.sigma, g.r
         )
         return tau, math.tanh(z_q), s
 
@@ -493,13 +454,13 @@ class PIDController(_TrackingController):
 
     def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
         g = self.gains.surge
-        zd = (z_u - st.z_u_prev) / h if h > 0.0 else 0.0
-        return dc.pid_law(z_u, st.I_u, zd, g.kp, g.ki, g.kd), z_u, z_u
+        z_dot = (z_u - st.z_u_prev) / h if h > 0.0 else 0.0
+        return laws.pid_law(z_u, st.I_u, z_dot, g.kp, g.ki, g.kd), z_u, z_u
 
     def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h):
         g = self.gains.pitch
-        zd = (z_q - st.z_q_prev) / h if h > 0.0 else 0.0
-        return dc.pid_law(z_q, st.I_q, zd, g.kp, g.ki, g.kd), z_q, z_q
+        z_dot = (z_q - st.z_q_prev) / h if h > 0.0 else 0.0
+        return laws.pid_law(z_q, st.I_q, z_dot, g.kp, g.ki, g.kd), z_q, z_q
 
 
 class SMCController(_TrackingController):
@@ -512,14 +473,14 @@ class SMCController(_TrackingController):
 
     def _surge(self, st, z_u, fu, u_d_dot, d_hat, t, h):
         g = self.gains.surge
-        s = dc.sliding_surface(z_u, st.I_u, g.c, st.s_u0, g.lam, t)
-        X = dc.smc_law(s, z_u, fu, u_d_dot, d_hat, st.s_u0, t, self._g_u, g.c, g.lam, g.mu, g.sigma)
+        s = laws.sliding_surface(z_u, st.I_u, g.c, st.s_u0, g.lam, t)
+        X = laws.smc_law(s, z_u, fu, u_d_dot, d_hat, st.s_u0, t, self.g_u, g.c, g.lam, g.mu, g.sigma)
         return X, z_u, s
 
     def _pitch(self, st, z_q, fq, q_d_dot, d_hat, t, h):
         g = self.gains.pitch
-        s = dc.sliding_surface(z_q, st.I_q, g.c, st.s_q0, g.lam, t)
-        tau = dc.smc_law(s, z_q, fq, q_d_dot, d_hat, st.s_q0, t, self._g_q, g.c, g.lam, g.mu, g.sigma)
+        s = laws.sliding_surface(z_q, st.I_q, g.c, st.s_q0, g.lam, t)
+        tau = laws.smc_law(s, z_q, fq, q_d_dot, d_hat, st.s_q0, t, self.g_q, g.c, g.lam, g.mu, g.sigma)
         return tau, z_q, s
 
 
@@ -533,21 +494,20 @@ def make_controller(
     trajectory: Trajectory | None = None,
     xi: float = 0.5,
     stuck_fins: Mapping[int, float] | None = None,
-    dt: float = 0.02,
     options: ControlOptions = ControlOptions(),
     gains=None,
 ):
-    """Build the "proposed", "pid" or "smc" controller with Section 4.1's gains (or ``gains``).
+    """Build the controller ``name`` (a key of :data:`CONTROLLERS`) with Section 4.1's gains (or ``gains``).
 
     ``trajectory`` defaults to the paper's sinusoid; ``xi`` is the allocation weight of (39);
-    ``stuck_fins`` is {fin number 1..4: angle rad}; ``dt`` the nominal control period (s);
-    ``options`` a :class:`ControlOptions` or a mapping of its fields.
+    ``stuck_fins`` is {fin number 1..4: angle rad}; ``options`` a :class:`ControlOptions` or a
+    mapping of its fields. The controller steps at the measurements' times, so it takes no period.
     """
     try:
         cls = CONTROLLERS[name]
     except (KeyError, TypeError):
         raise ValueError(f"unknown controller {name!r}; expected one of {sorted(CONTROLLERS)}") from None
-    kwargs = dict(params=params, trajectory=trajectory, xi=xi, stuck_fins=stuck_fins, dt=dt, options=options)
+    kwargs = dict(params=params, trajectory=trajectory, xi=xi, stuck_fins=stuck_fins, options=options)
     if gains is not None:
         return cls(gains, **kwargs)
     return cls(**kwargs)

@@ -14,12 +14,12 @@ class KinematicGains:
     """Velocity ESO (10)-(11), LOS (12) and kinematic law (13)."""
 
     k1: float = 1.75  # 1/s, ESO gain [4.1]
-    delta: float = 2.772  # m, LOS look-ahead distance Delta [4.1]
+    lookahead: float = 2.772  # m, LOS look-ahead distance Delta [4.1]
     k2: float = 0.5  # 1/s, along-track gain [4.1]
     k3: float = 2.0  # 1/s, heading-error gain [4.1]
 
     def __post_init__(self):
-        for name in ("k1", "delta", "k2", "k3"):
+        for name in ("k1", "lookahead", "k2", "k3"):
             v = getattr(self, name)
             if not v > 0.0:
                 raise ValueError(f"{name} must be positive, got {v!r}")
@@ -58,7 +58,7 @@ class AntiWindupGains:
     """The compensator of eq. (33); the paper prints no values [C, erratum 7]."""
 
     k: float = 1.0  # 1/s, decay rate of the auxiliary state varsigma [C]
-    theta: float = 0.01  # N, dead-zone radius vartheta (varsigma is in newtons) [C]
+    dead_zone: float = 0.01  # N, dead-zone radius vartheta (varsigma is in newtons) [C]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,9 +1,10 @@
 """Frenet-Serret tracking errors (5)-(6), LOS guidance (12) and the kinematic law (13)-(15).
 
 Everything here is a pure function of floats; the one piece of memory the kinematic law needs
-(alpha at the previous step, for the difference quotient of eq. (15)) is kept by the caller.
+(alpha at the previous step, for the difference quotient of eq. (15)) is kept by the caller,
+:mod:`xauv_mj.control.controllers`.
 
-Readings of the printed equations (docs/errata.md):
+Readings of the printed equations (docs/errata.md, docs/errata_control.md):
 - alpha = atan2(w_hat, u_hat) from the *estimated* velocities (erratum 4; the printed
   arctan(w_tilde/u_tilde) uses the unknown estimation errors).
 - f(v_e, v_LOS) of eq. (14) exists in two forms (erratum 5): the printed sin(v_e)/(v_e - v_LOS)
@@ -15,13 +16,10 @@ from __future__ import annotations
 
 import math
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
-
 
 def wrap_angle(a: float) -> float:
     """The angle a wrapped to [-pi, pi), rad."""
-    return (a + _PI) % _TWO_PI - _PI
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def frenet_errors(x: float, z: float, x_d: float, z_d: float, v_d: float) -> tuple[float, float]:
@@ -39,14 +37,14 @@ def error_rates(
     return u * c + w * s - U_d * (1.0 + kappa * z_e), -u * s + w * c + kappa * U_d * x_e
 
 
-def los_angle(z_e: float, delta: float) -> float:
-    """LOS guidance angle v_LOS = arctan(z_e / Delta), eq. (12), rad."""
-    return math.atan(z_e / delta)
+def los_angle(z_e: float, lookahead: float) -> float:
+    """LOS guidance angle v_LOS = arctan(z_e / Delta), eq. (12), rad; ``lookahead`` is Delta (m)."""
+    return math.atan(z_e / lookahead)
 
 
-def los_rate(z_e: float, z_e_dot: float, delta: float) -> float:
+def los_rate(z_e: float, z_e_dot: float, lookahead: float) -> float:
     """Time derivative of eq. (12), Delta z_e' / (Delta^2 + z_e^2), rad/s."""
-    return delta * z_e_dot / (delta * delta + z_e * z_e)
+    return lookahead * z_e_dot / (lookahead * lookahead + z_e * z_e)
 
 
 def f_printed(v_e: float, v_los: float, tol: float = 1e-3) -> float:

@@ -24,14 +24,16 @@ import dataclasses
 import math
 
 from xauv_mj.control.guidance import wrap_angle
+from xauv_mj.control.laws import saturate
+from xauv_mj.errors import check_finite
 from xauv_mj.vehicle.params import LateralParams, VehicleParams
 
 _LAT = LateralParams()
 _VEH = VehicleParams()
-# Moments of inertia including added inertia, kg m^2 (vehicle.md, Prestero):
+# Moments of inertia including added inertia, kg m^2 (docs/vehicle.md, Prestero):
 YAW_INERTIA = _LAT.I_zz - _LAT.N_rdot  # 3.45 + 4.88 = 8.33
 ROLL_INERTIA = _LAT.I_xx - _LAT.K_pdot  # 0.177 + 0.0704 = 0.247
-# Hydrostatic roll stiffness W z_g, N m/rad: the CG 0.0196 m below the CB (vehicle.md).
+# Hydrostatic roll stiffness W z_g, N m/rad: the CG 0.0196 m below the CB (docs/vehicle.md).
 ROLL_STIFFNESS = _VEH.W * _VEH.z_g  # 299 x 0.0196 = 5.86
 # Design values behind the default gains (see LateralGains).
 _OMEGA_PSI = 1.0  # rad/s, heading-loop bandwidth (triple pole)
@@ -67,7 +69,7 @@ class LateralGains:
       u = 1 m/s), roll 0.6 N m (the propeller torque at full thrust, plus margin).
     """
 
-    delta_h: float = 6.0 * _U_DESIGN / _OMEGA_PSI  # m, lateral LOS look-ahead Delta_h (6 m)
+    lateral_lookahead: float = 6.0 * _U_DESIGN / _OMEGA_PSI  # m, lateral LOS look-ahead Delta_h (6 m)
     k_psi: float = 3.0 * YAW_INERTIA * _OMEGA_PSI**2  # N m/rad, heading error (25.0)
     k_r: float = 3.0 * YAW_INERTIA * _OMEGA_PSI  # N m s/rad, yaw rate (25.0)
     k_ipsi: float = YAW_INERTIA * _OMEGA_PSI**3  # N m/(rad s), heading-error integral (8.33)
@@ -82,8 +84,10 @@ class LateralGains:
             v = getattr(self, f.name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
                 raise ValueError(f"LateralGains.{f.name} must be a finite number >= 0, got {v!r}")
-        if self.delta_h <= 0.0:
-            raise ValueError(f"LateralGains.delta_h must be positive (m), got {self.delta_h!r}")
+        if self.lateral_lookahead <= 0.0:
+            raise ValueError(
+                f"LateralGains.lateral_lookahead must be positive (m), got {self.lateral_lookahead!r}"
+            )
 
     @classmethod
     def from_bandwidths(
@@ -115,7 +119,7 @@ class LateralGains:
         w, J = omega_psi, yaw_inertia
         omega_0 = math.sqrt(roll_stiffness / roll_inertia)
         values = dict(
-            delta_h=6.0 * U / w,
+            lateral_lookahead=6.0 * U / w,
             k_psi=3.0 * J * w * w,
             k_r=3.0 * J * w,
             k_ipsi=J * w**3,
@@ -158,30 +162,16 @@ class LateralHold:
 
     def step(self, t: float, y: float, psi: float, phi: float, p: float, r: float) -> tuple[float, float]:
         """Roll and yaw moment demands (K_d, N_d), N m, at time t (s) from y (m), psi, phi (rad), p, r (rad/s)."""
-        if not (
-            math.isfinite(t)
-            and math.isfinite(y)
-            and math.isfinite(psi)
-            and math.isfinite(phi)
-            and math.isfinite(p)
-            and math.isfinite(r)
-        ):
-            raise ValueError(
-                f"lateral measurement must be finite, got t={t!r}, y={y!r}, psi={psi!r}, "
-                f"phi={phi!r}, p={p!r}, r={r!r}"
-            )
+        for name, value in (("t", t), ("y", y), ("psi", psi), ("phi", phi), ("p", p), ("r", r)):
+            check_finite(f"lateral measurement {name}", value)
         g = self.gains
         h = t - self._t_prev
         if h < 0.0:
             raise ValueError(f"t = {t!r} is earlier than the previous step's {self._t_prev!r}")
-        if not self._first and h > 0.0:
-            m = self._ipsi_max
-            v = self.I_psi + h * self._e_psi
-            self.I_psi = m if v > m else (-m if v < -m else v)
-            m = self._iphi_max
-            v = self.I_phi + h * self._phi
-            self.I_phi = m if v > m else (-m if v < -m else v)
-        psi_d = -math.atan(y / g.delta_h)
+        if not self._first and h > 0.0:  # explicit Euler with the previous step's errors, clamped
+            self.I_psi = saturate(self.I_psi + h * self._e_psi, self._ipsi_max)
+            self.I_phi = saturate(self.I_phi + h * self._phi, self._iphi_max)
+        psi_d = -math.atan(y / g.lateral_lookahead)
         e_psi = wrap_angle(psi - psi_d)
         N_d = -g.k_psi * e_psi - g.k_r * r - g.k_ipsi * self.I_psi
         K_d = -g.k_phi * phi - g.k_p * p - g.k_iphi * self.I_phi

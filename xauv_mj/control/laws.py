@@ -16,7 +16,7 @@ import math
 
 def saturate(x: float, limit: float) -> float:
     """sat(x) of eq. (32): x clipped to [-limit, limit]."""
-    return limit if x > limit else (-limit if x < -limit else x)
+    return min(max(x, -limit), limit)
 
 
 def sliding_surface(z: float, integral: float, c: float, s0: float, lam: float, t: float) -> float:
@@ -72,16 +72,16 @@ def pid_law(z: float, integral: float, z_dot: float, kp: float, ki: float, kd: f
 
 
 def anti_windup_rate(
-    varsigma: float, dX: float, s_u: float, g_u: float, k: float, theta: float, inner: str = "printed"
+    varsigma: float, dX: float, s_u: float, g_u: float, k: float, dead_zone: float, inner: str = "printed"
 ) -> float:
-    """varsigma' of eq. (33), N/s; dX = sat(X_T) - X_T.
+    """varsigma' of eq. (33), N/s; dX = sat(X_T) - X_T, ``dead_zone`` the radius vartheta (N).
 
-    Outside the dead zone |varsigma| >= theta:
+    Outside the dead zone |varsigma| >= vartheta:
       -k varsigma - (|g_u s_u dX| + dX^2/2) varsigma / |varsigma|^2 + dX.
     Inside: 0 as printed (``inner="printed"``), or -k varsigma + dX (``inner="leaky"``), the
     regular part alone, which lets the state leave zero.
     """
-    if abs(varsigma) >= theta:
+    if abs(varsigma) >= dead_zone:
         a = abs(g_u * s_u * dX) + 0.5 * dX * dX
         return -k * varsigma - a / varsigma + dX
     if inner == "printed":
@@ -96,7 +96,7 @@ def anti_windup_step(
     s_u: float,
     g_u: float,
     k: float,
-    theta: float,
+    dead_zone: float,
     inner: str = "printed",
     substeps: int = 20,
 ) -> float:
@@ -105,13 +105,13 @@ def anti_windup_step(
     The singular term a/varsigma is stiff next to the dead zone; a substep that would carry
     varsigma across zero puts it at 0 (inside the dead zone) instead.
     """
-    if dX == 0.0 and abs(varsigma) < theta:
-        return varsigma
+    if dX == 0.0 and abs(varsigma) < dead_zone:
+        return varsigma  # inside the dead zone with nothing to compensate: (33) is at rest
     hs = h / substeps
     v = varsigma
     for _ in range(substeps):
-        nv = v + hs * anti_windup_rate(v, dX, s_u, g_u, k, theta, inner)
-        if v != 0.0 and nv * v < 0.0 and abs(v) >= theta:
+        nv = v + hs * anti_windup_rate(v, dX, s_u, g_u, k, dead_zone, inner)
+        if v != 0.0 and nv * v < 0.0 and abs(v) >= dead_zone:
             nv = 0.0
         v = nv
     return v

@@ -7,52 +7,36 @@ no linear velocities, Assumption 3) and the controller's ``Command`` into the ta
 scenario, because the paper assumes the fault is known (Section 4.4).
 
 Beyond the paper, on free (6-DOF) tasks the policy by default adds the horizontal-plane and roll
-stabiliser of :mod:`xauv_mj.control.lateral` (``lateral="hold"``): its roll and yaw demands are
+stabiliser of :mod:`xauv_mj.control.lateral` (``lateral_hold=True``): its roll and yaw demands are
 allocated together with the controller's pitch demand tau_qd by
 :class:`xauv_mj.control.allocation.ThreeAxisFinAllocator`, replacing eq. (39). It reads the lateral
-deviation, heading, roll and the gyro rates p, r, still no linear velocity. ``lateral="none"``
-is exactly the paper's controller, the only choice on planar and paper tasks.
+deviation, heading, roll and the gyro rates p, r, still no linear velocity.
+``lateral_hold=False`` is exactly the paper's controller, the only choice on planar and paper
+tasks.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
+from xauv_mj.control.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocator
+from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
+from xauv_mj.control.lateral import LateralGains, LateralHold
 from xauv_mj.vehicle.params import VehicleParams
 
-CONTROLLERS = ("proposed", "pid", "smc")
-LATERAL_MODES = ("hold", "none")
+_MEASURED = ("time", "position", "pitch", "pitch_rate", "fin_angles")  # Assumption 3
+_MEASURED_LATERAL = ("lateral", "heading", "roll", "roll_rate", "yaw_rate")  # free tasks only
 
 
-def _default_factory():
-    from xauv_mj.control.controllers import make_controller
-
-    return make_controller
-
-
-@dataclasses.dataclass(frozen=True)
-class _Measurement:
-    """Same fields as xauv_mj.control.controllers.Measurement, for custom controller factories."""
-
-    t: float
-    x: float
-    z: float
-    theta: float
-    q: float
-    fins: tuple
-
-
-def _measurement_class():
+def _entries(observation: Mapping[str, np.ndarray], keys: tuple[str, ...]) -> list:
+    """The observation's entries ``keys``, or ValueError naming a missing key and the keys present."""
     try:
-        from xauv_mj.control.controllers import Measurement
-    except ImportError:
-        return _Measurement
-    return Measurement
+        return [observation[key] for key in keys]
+    except KeyError as exc:
+        raise ValueError(f"observation has no entry {exc.args[0]!r}; it has {sorted(observation)}") from None
 
 
 class ControllerPolicy:
@@ -60,16 +44,16 @@ class ControllerPolicy:
 
     Parameters
     ----------
-    controller : 'proposed', 'pid' or 'smc'.
+    controller : a key of :data:`xauv_mj.control.controllers.CONTROLLERS`.
     scenario : the task's :class:`~xauv_mj.tasks.scenarios.Scenario`; gives stuck fins and xi.
     trajectory : the reference the controller tracks (the task's trajectory, so both agree).
-    control_timestep : s, the environment's control period.
     params : the vehicle model the controller is designed with.
     options : passed through to ``make_controller``.
-    controller_factory : replaces ``xauv_mj.control.controllers.make_controller`` (tests, extensions).
+    controller_factory : replaces :func:`xauv_mj.control.controllers.make_controller` (tests, extensions).
     free : whether the task is a free (6-DOF) one, whose observation has the lateral entries.
-    lateral : 'hold' (the 6-DOF stabiliser, beyond the paper) or 'none' (the paper's controller
-        alone); default 'hold' on free tasks and 'none' otherwise.
+    lateral_hold : whether to add the 6-DOF heading and roll hold (beyond the paper); None (the
+        default) turns it on for free tasks and off otherwise. Off is exactly the paper's
+        controller, the only choice on planar and paper tasks.
     lateral_gains : :class:`xauv_mj.control.lateral.LateralGains` for the hold.
     axis_weights : (w_K, w_M, w_N) of the three-axis allocator (default
         :data:`xauv_mj.control.allocation.DEFAULT_AXIS_WEIGHTS`).
@@ -79,6 +63,9 @@ class ControllerPolicy:
         deg); 2 gives 2.4 deg (2.2 deg); 3 lets the heading swing more (3.8 deg nominal, 4.9 deg
         in case 5 against 3.4 deg); 0.5 cuts the pitch demand too early (case 5 depth error
         13 m against 7.5 m).
+
+    The controller steps at the observation's time, so the policy needs no control period of its
+    own: the environment's is the only one.
     """
 
     def __init__(
@@ -87,58 +74,47 @@ class ControllerPolicy:
         *,
         scenario: Any = None,
         trajectory: Any = None,
-        control_timestep: float = 0.02,
         params: VehicleParams = VehicleParams(),
         options: Mapping[str, Any] | None = None,
         controller_factory: Callable[..., Any] | None = None,
         free: bool = False,
-        lateral: str | None = None,
-        lateral_gains: Any = None,
+        lateral_hold: bool | None = None,
+        lateral_gains: LateralGains | None = None,
         axis_weights: Any = None,
         demand_limit: float | None = 2.0,
     ):
         if controller not in CONTROLLERS:
             raise ValueError(f"unknown controller {controller!r}; expected one of {list(CONTROLLERS)}")
-        if not (control_timestep > 0 and math.isfinite(control_timestep)):
-            raise ValueError(f"control_timestep must be positive and finite, got {control_timestep!r}")
         self.name = controller
         self.scenario = scenario
         stuck = dict(scenario.stuck_fin_map) if scenario is not None else {}
         xi = scenario.xi if scenario is not None else 0.5
-        kwargs: dict[str, Any] = dict(
-            params=params, trajectory=trajectory, xi=xi, stuck_fins=stuck or None, dt=control_timestep
-        )
+        kwargs: dict[str, Any] = dict(params=params, trajectory=trajectory, xi=xi, stuck_fins=stuck or None)
         if options:
             kwargs["options"] = options
-        factory = controller_factory if controller_factory is not None else _default_factory()
+        factory = make_controller if controller_factory is None else controller_factory
         self.controller = factory(controller, **kwargs)
-        self._measurement = _measurement_class()
-        self._action = np.zeros(5)
         self.free = bool(free)
-        if lateral is None:
-            lateral = "hold" if self.free else "none"
-        if lateral not in LATERAL_MODES:
-            raise ValueError(f"unknown lateral mode {lateral!r}; expected one of {list(LATERAL_MODES)}")
-        if lateral == "hold" and not self.free:
+        if lateral_hold is None:
+            lateral_hold = self.free
+        if not isinstance(lateral_hold, bool):
+            raise ValueError(f"lateral_hold must be True, False or None, got {lateral_hold!r}")
+        if lateral_hold and not self.free:
             raise ValueError(
-                "lateral='hold' needs a free (6-DOF) task: planar and paper tasks have no "
+                "lateral_hold=True needs a free (6-DOF) task: planar and paper tasks have no "
                 "lateral, heading or roll to hold"
             )
-        self.lateral = lateral
-        self.lateral_hold = None
+        self.lateral_hold = None  # the LateralHold, when on
         self.allocator3 = None
-        self._lat_tau = (0.0, 0.0)
-        if lateral == "hold":
+        self._lateral_demand = (0.0, 0.0)  # (K_d, N_d), N m, of the last step
+        if lateral_hold:
             self._setup_hold(xi, stuck, lateral_gains, axis_weights, demand_limit)
 
     def _setup_hold(self, xi, stuck, lateral_gains, axis_weights, demand_limit) -> None:
-        from xauv_mj.control.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocator
-        from xauv_mj.control.lateral import LateralGains, LateralHold
-
         hook = getattr(self.controller, "set_fin_allocation", None)
         if hook is None:
             raise ValueError(
-                f"lateral='hold' needs a controller with set_fin_allocation, got {self.controller!r}"
+                f"lateral_hold needs a controller with set_fin_allocation, got {self.controller!r}"
             )
         self.lateral_hold = LateralHold(LateralGains() if lateral_gains is None else lateral_gains)
         self.allocator3 = ThreeAxisFinAllocator(
@@ -147,71 +123,44 @@ class ControllerPolicy:
             stuck_fins=stuck or None,
             demand_limit=demand_limit,
         )
-        alloc = self.allocator3.allocate
 
         def allocate(tau_qd: float, u_hat: float):
-            K_d, N_d = self._lat_tau
-            return alloc((K_d, tau_qd, N_d), u_hat)
+            K_d, N_d = self._lateral_demand
+            return self.allocator3.allocate((K_d, tau_qd, N_d), u_hat)
 
         hook(allocate)
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> ControllerPolicy:
-        """A policy matched to ``env``: its scenario, trajectory and control timestep."""
+        """A policy matched to ``env``: its scenario, trajectory and plant (free or not)."""
         task = env.task
         return cls(
             controller,
             scenario=task.scenario,
             trajectory=task.trajectory,
-            control_timestep=env.control_timestep(),
             free=bool(getattr(task, "free", False)),
             **kwargs,
         )
 
-    def measurement(self, observation: Mapping[str, np.ndarray]):
+    def measurement(self, observation: Mapping[str, np.ndarray]) -> Measurement:
         """The controller's Measurement from the named observation (no velocities are read)."""
-        x, z = np.asarray(observation["position"], dtype=float).tolist()  # floats in one call
-        # Positional (t, x, z, theta, q, fins): the field order of Measurement; cheaper than keywords.
-        return self._measurement(
-            float(observation["time"]),
-            x,
-            z,
-            float(observation["pitch"]),
-            float(observation["pitch_rate"]),
-            observation["fin_angles"],
+        time, position, pitch, pitch_rate, fin_angles = _entries(observation, _MEASURED)
+        x, z = np.asarray(position, dtype=float)
+        return Measurement(
+            t=float(time), x=float(x), z=float(z), theta=float(pitch), q=float(pitch_rate), fins=fin_angles
         )
 
     def __call__(self, timestep) -> np.ndarray:
         """The action ``[thrust, fin1..fin4]`` for ``timestep``; the first step of an episode resets."""
-        obs = timestep.observation
-        m = self.measurement(obs)
-        first = timestep.first()
-        if first:
-            self.controller.reset(m)
-        hold = self.lateral_hold
-        if hold is not None:
-            if first:
-                hold.reset(m.t)
-            self._lat_tau = hold.step(
-                m.t,
-                float(obs["lateral"]),
-                float(obs["heading"]),
-                float(obs["roll"]),
-                float(obs["roll_rate"]),
-                float(obs["yaw_rate"]),
-            )
-        cmd = self.controller.step(m)
-        a = self._action = np.empty(5)
-        a[0] = cmd.thrust
-        a[1:] = cmd.fins
-        return a
-
-    def diagnostic_values(self) -> list[float]:
-        """The values of :meth:`diagnostics` in its key order (the runner's per-step log row)."""
-        values = getattr(self.controller, "diagnostic_values", None)
-        if values is None or self.lateral_hold is not None:
-            return list(self.diagnostics().values())
-        return values()
+        meas = self.measurement(timestep.observation)
+        if timestep.first():
+            self.controller.reset(meas)
+            if self.lateral_hold is not None:
+                self.lateral_hold.reset(meas.t)
+        if self.lateral_hold is not None:
+            y, psi, phi, p, r = (float(v) for v in _entries(timestep.observation, _MEASURED_LATERAL))
+            self._lateral_demand = self.lateral_hold.step(meas.t, y, psi, phi, p, r)
+        return self.controller.step(meas).as_action()
 
     def diagnostics(self) -> dict:
         """The controller's internal signals of the last step (observer estimates, desired values)."""
