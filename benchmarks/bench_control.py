@@ -4,7 +4,7 @@ Targets (issue 3): <= 50 us per control step; PIQP >= 10x faster than SLSQP, mea
 same run. Inputs are recorded from a closed-loop run on the paper plant, so the solver sees the
 fin requests of a real trajectory (including the saturated start-up).
 
-    python benchmarks/bench_control.py [--steps N]
+    python benchmarks/bench_control.py [--seconds S]
     python benchmarks/bench_control.py --errata     # the closed-loop table of docs/errata_control.md
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from xauv_mj import tasks
 from xauv_mj.control.allocation import FinAllocator
-from xauv_mj.control.controllers import Measurement, make_controller
+from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments.runner import run_episode
@@ -77,7 +77,7 @@ def errata_table() -> None:
         for label, opts in ERRATA_VARIANTS.items():
             print(f"{label:46s} {_row(paper_run(controller=name, options=opts))}")
     print(f"{'proposed, E1+E2 as printed (plant + model)':46s} {_as_printed_row()}")
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
         for task in TABLE2:
             print(f"{task:46s} {_row(paper_run(task, name))}")
@@ -105,9 +105,9 @@ def _per_item(run, items, repeats: int, setup=None) -> float:
     return 1e6 * statistics.median(once() for _ in range(repeats))
 
 
-def record_nominal(steps: int) -> dict:
+def record_nominal(seconds: float) -> dict:
     """Measurements and allocation requests of the nominal run on the paper plant."""
-    env = tasks.load("paper", "nominal", task_kwargs={"time_limit": 0.02 * (steps - 1)})
+    env = tasks.load("paper", "nominal", task_kwargs={"time_limit": seconds})
     log = run_episode(env, ControllerPolicy.for_environment(env))
     fields = list(zip(*(log[k].tolist() for k in ("t", "x", "z", "theta", "q")), log["fins"]))
     return {
@@ -122,7 +122,7 @@ def time_steps(rec: dict, repeats: int) -> dict:
     """One control step (controller + allocation) of each controller, us."""
     out = {}
     meas = rec["measurements"]
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         c = make_controller(name)
         out[f"step_{name}_us"] = _per_item(c.step, meas, repeats, setup=lambda c=c: c.reset(meas[0]))
     c = make_controller("proposed")
@@ -158,7 +158,7 @@ def time_allocation(pairs: list, repeats: int) -> dict:
 
 def report(out: dict, n: int, duration: float, repeats: int) -> None:
     print(f"control steps replayed: {n} (a {duration:.0f} s nominal run), median of {repeats}")
-    for name in ("proposed", "pid", "smc"):
+    for name in CONTROLLERS:
         us = out[f"step_{name}_us"]
         print(f"  {name:>8s} step (controller + allocation): {us:7.1f} us   target <= 50 us")
     print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
@@ -176,14 +176,14 @@ def report(out: dict, n: int, duration: float, repeats: int) -> None:
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=7501, help="control steps to replay (default: a 150 s run)")
+    ap.add_argument("--seconds", type=float, default=150.0, help="length of the nominal run to replay, s")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--errata", action="store_true", help="print the closed-loop errata table instead")
     args = ap.parse_args(argv)
     if args.errata:
         errata_table()
         return {}
-    rec = record_nominal(args.steps)
+    rec = record_nominal(args.seconds)
     out = time_steps(rec, args.repeats) | time_allocation(rec["requests"], args.repeats)
     report(out, len(rec["measurements"]), rec["duration"], args.repeats)
     return out

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import optimize
 
 from xauv_mj.control.allocation import (
     DEFAULT_AXIS_WEIGHTS,
@@ -111,8 +112,28 @@ def test_unsaturated_solution_is_the_regularised_least_squares():
 
 
 def _regularised_cost(a, d, tau, u):
-    e = np.array(a.weights) * (a.moments(d, u) - tau)
+    e = np.array(a.weights) * ((u * u) * (a.B @ d) - tau)
     return a.xi * float(e @ e) + a.weight_effort * float(d @ d)
+
+
+def _bvls_reference(a, tau_d, u):
+    """The same box problem by scipy's bounded least squares (BVLS): the squared norm of
+    [sqrt(xi) W (u^2 B d - tau); sqrt(w) d] over the free fins, stuck fins held."""
+    tau = np.asarray(tau_d, dtype=float)
+    lower, upper = a.lower, a.upper
+    free = upper > lower
+    out = lower.copy()
+    if not np.any(free):
+        return out
+    sw = np.sqrt(a.xi) * np.array(a.weights)
+    Bf = u * u * a.B[:, free]
+    rhs = tau - u * u * (a.B[:, ~free] @ out[~free])
+    nf = int(free.sum())
+    A = np.vstack([sw[:, None] * Bf, math.sqrt(a.weight_effort) * np.eye(nf)])
+    b = np.concatenate([sw * rhs, np.zeros(nf)])
+    res = optimize.lsq_linear(A, b, bounds=(lower[free], upper[free]), method="bvls", tol=1e-14)
+    out[free] = np.clip(res.x, lower[free], upper[free])
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +143,7 @@ def saturating_solutions():
         a = allocs.setdefault((xi, w), ThreeAxisFinAllocator(xi=xi, weights=w))
         a.set_stuck_fins(stuck)
         d, status = a.allocate(tau, u)
-        rows.append((a, stuck, u, tau, d, status, a.allocate_reference(tau, u)))
+        rows.append((a, stuck, u, tau, d, status, _bvls_reference(a, tau, u)))
     return rows
 
 

@@ -9,9 +9,17 @@ import pytest
 from observation_spy import Recording, Step
 
 from xauv_mj import tasks
-from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, YAW_INERTIA, LateralGains, LateralHold
+from xauv_mj.control.lateral import (
+    ROLL_INERTIA,
+    ROLL_STIFFNESS,
+    YAW_INERTIA,
+    LateralGains,
+    LateralHold,
+    design_gains,
+)
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments import runner
+from xauv_mj.tasks.scenarios import SCENARIOS
 
 _DEG = math.pi / 180.0
 # what the hold may read: the paper's measurements plus y, heading, roll and the gyro rates p, r
@@ -31,7 +39,10 @@ _ALLOWED = {
 
 def test_default_gains_are_the_stated_design():
     g = LateralGains()
-    assert g == LateralGains.from_bandwidths()
+    assert g == LateralGains(**design_gains())
+    assert design_gains(omega_psi=2.0)["k_psi"] == pytest.approx(4.0 * g.k_psi, rel=1e-15)
+    with pytest.raises(ValueError, match="omega_psi"):
+        design_gains(omega_psi=0.0)
     w = 1.0
     assert pytest.approx(3.45 + 4.88) == YAW_INERTIA and pytest.approx(0.177 + 0.0704) == ROLL_INERTIA
     assert pytest.approx(299.0 * 0.0196) == ROLL_STIFFNESS
@@ -124,7 +135,7 @@ def _run(task, lateral_hold, time_limit=None):
     kwargs = {"lateral_hold": lateral_hold}
     r = runner.run(task, "proposed", "mujoco-6dof", policy_kwargs=kwargs, time_limit=time_limit)
     log = r.log
-    ss = log["t"] >= 50.0
+    ss = log["t"] >= SCENARIOS[task].steady_state_start
     return r, log, ss
 
 

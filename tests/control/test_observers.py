@@ -11,7 +11,7 @@ from xauv_mj.control import observers as ob
 from xauv_mj.control.trajectory import Sinusoid
 
 K1 = 1.75  # Section 4.1
-DT = 0.02  # control period (erratum 11)
+DT = 0.02  # s, Euler step of the discrete observers: the control step of the plants (erratum 11)
 
 
 def _run_eso(body, t_final=40.0):

@@ -7,7 +7,7 @@ import pytest
 from observation_spy import Recording, Step
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import Measurement, make_controller
+from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments.runner import run_episode
 from xauv_mj.vehicle.disturbances import disturbance_case
@@ -23,7 +23,7 @@ def _env(task="nominal", plant="paper", **kw):
     return tasks.load(plant, task, task_kwargs=kw)
 
 
-@pytest.mark.parametrize("controller", ["proposed", "pid", "smc"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_policy_reads_only_the_measurable_entries(controller):
     # Even with the diagnostic velocities in the observation, the controller never reads them.
     env = _env(observe_velocities=True)
@@ -112,7 +112,7 @@ def test_policy_resets_on_the_first_step_of_each_episode():
 def test_proposed_policy_tracks_the_sinusoid_on_the_paper_plant():
     env = _env(time_limit=60.0)
     log = run_episode(env, ControllerPolicy.for_environment(env))
-    stats = log.statistics(50.0)
+    stats = log.statistics()  # from the scenario's steady-state start, 50 s
     # Fig. 6 puts the proposed controller's steady-state error at the centimetre level; from 3 m
     # off the path at t = 0 it must be inside 3 cm by t = 50 s.
     assert stats["MAX"] < 0.03

@@ -342,8 +342,6 @@ class FinAllocator(_BoxAllocator):
 # ----------------------------------------------------------------------------------------------
 # Beyond the paper: three-axis (roll, pitch, yaw) allocation for the 6-DOF plant.
 
-AXES = ("K", "M", "N")  # roll, pitch, yaw moments, paper body frame
-
 
 def fin_moment_matrix(geometry: FinGeometry = FinGeometry()) -> np.ndarray:
     """(K, M, N) moments per unit u^2 delta_i of each fin, shape (3, 4), N m s^2/(m^2 rad).
@@ -468,15 +466,6 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         self._G = np.asfortranarray(self._BtW2 @ self.B)  # B^T W^2 B, (4, 4)
         self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
 
-    def set_xi(self, xi: float) -> None:
-        """Change xi; ValueError if outside [0, 1]."""
-        self.xi = check_xi(xi)
-        self._set_weights(self._weights)
-
-    def set_weights(self, weights) -> None:
-        """Change the per-axis weights (w_K, w_M, w_N)."""
-        self._set_weights(check_axis_weights(weights))
-
     def _set_bounds(self, stuck: dict[int, float]) -> None:
         super()._set_bounds(stuck)
         # attainable moments per unit u^2: centre (stuck fins) and half-width (free fins)
@@ -496,10 +485,6 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         return np.clip(tau, lower, upper)
 
     # solving -------------------------------------------------------------------------------
-    def moments(self, delta: np.ndarray, u: float) -> np.ndarray:
-        """Achieved (K, M, N) = u^2 B delta, N m."""
-        return (u * u) * (self.B @ np.asarray(delta, dtype=float))
-
     def _fill(self, tau_d: np.ndarray, u: float) -> None:
         """P = 2 (xi u^4 B^T W^2 B + w I) and c = -2 xi u^2 B^T W^2 tau_d."""
         u2 = u * u
@@ -544,33 +529,3 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         A = self.xi * (Bf.T * W2) @ Bf + w * np.eye(int(free.sum()))
         out[free] = np.linalg.solve(A, self.xi * (Bf.T * W2) @ rhs_tau)
         return out
-
-    def allocate_reference(self, tau_d, u: float) -> np.ndarray:
-        """Reference solution of the same box problem by scipy's bounded least squares (BVLS).
-
-        The cost is the squared norm of [sqrt(xi) W (u^2 B d - tau); sqrt(w) d]; only free fins
-        are variables.
-        """
-        tau = np.asarray(tau_d, dtype=float).reshape(3)
-        u2 = u * u
-        free = self._upper > self._lower
-        out = self._lower.copy()
-        if not np.any(free):
-            return out
-        sw = np.sqrt(self.xi) * np.array(self._weights)
-        Bf = u2 * self.B[:, free]
-        rhs = tau - u2 * (self.B[:, ~free] @ out[~free])
-        nf = int(free.sum())
-        A = np.vstack([sw[:, None] * Bf, math.sqrt(self.weight_effort) * np.eye(nf)])
-        b = np.concatenate([sw * rhs, np.zeros(nf)])
-        res = optimize.lsq_linear(
-            A, b, bounds=(self._lower[free], self._upper[free]), method="bvls", tol=1e-14
-        )
-        out[free] = np.clip(res.x, self._lower[free], self._upper[free])
-        return out
-
-    def cost(self, delta: np.ndarray, tau_d, u: float) -> float:
-        """xi |W (u^2 B delta - tau_d)|^2 + (1 - xi) |delta|^2 (no regularisation)."""
-        d = np.asarray(delta, dtype=float)
-        e = np.array(self._weights) * (self.moments(d, u) - np.asarray(tau_d, dtype=float))
-        return self.xi * float(e @ e) + (1.0 - self.xi) * float(d @ d)

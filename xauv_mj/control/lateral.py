@@ -42,13 +42,43 @@ _T_PHI = 5.0  # s, roll integral time
 _U_DESIGN = 1.0  # m/s, the paper's cruise speed U_d
 
 
+def design_gains(
+    omega_psi: float = _OMEGA_PSI,
+    zeta_phi: float = _ZETA_PHI,
+    T_phi: float = _T_PHI,
+    U: float = _U_DESIGN,
+    yaw_inertia: float = YAW_INERTIA,
+    roll_inertia: float = ROLL_INERTIA,
+    roll_stiffness: float = ROLL_STIFFNESS,
+) -> dict[str, float]:
+    """Pole placement of :class:`LateralGains` from the yaw bandwidth omega_psi (rad/s), the roll
+    damping ratio zeta_phi and integral time T_phi (s); U (m/s) sets Delta_h = 6 U / omega_psi."""
+    for name, value in locals().items():
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    w, J = omega_psi, yaw_inertia
+    omega_0 = math.sqrt(roll_stiffness / roll_inertia)  # hydrostatic roll frequency
+    return dict(
+        lateral_lookahead=6.0 * U / w,
+        k_psi=3.0 * J * w * w,
+        k_r=3.0 * J * w,
+        k_ipsi=J * w**3,
+        k_phi=0.0,
+        k_p=2.0 * zeta_phi * omega_0 * roll_inertia,
+        k_iphi=roll_stiffness / T_phi,
+    )
+
+
+_DESIGN = design_gains()
+
+
 @dataclasses.dataclass(frozen=True)
 class LateralGains:
     """Gains of the lateral guidance and the yaw and roll laws (not in the paper).
 
     Chosen by pole placement on the rigid-body-plus-added-inertia models, ignoring the small
-    hydrodynamic damping (N_ur u = -2 N m s/rad against J_z = 8.33 kg m^2); see
-    :meth:`from_bandwidths`, whose output the defaults are (tests check this):
+    hydrodynamic damping (N_ur u = -2 N m s/rad against J_z = 8.33 kg m^2); the defaults are
+    :func:`design_gains` at the design values below:
 
     - yaw: J_z psi'' = N with the PID law puts a triple pole at -omega_psi:
       k_r = 3 J_z omega, k_psi = 3 J_z omega^2, k_ipsi = J_z omega^3, omega_psi = 1 rad/s (the
@@ -69,13 +99,13 @@ class LateralGains:
       u = 1 m/s), roll 0.6 N m (the propeller torque at full thrust, plus margin).
     """
 
-    lateral_lookahead: float = 6.0 * _U_DESIGN / _OMEGA_PSI  # m, lateral LOS look-ahead Delta_h (6 m)
-    k_psi: float = 3.0 * YAW_INERTIA * _OMEGA_PSI**2  # N m/rad, heading error (25.0)
-    k_r: float = 3.0 * YAW_INERTIA * _OMEGA_PSI  # N m s/rad, yaw rate (25.0)
-    k_ipsi: float = YAW_INERTIA * _OMEGA_PSI**3  # N m/(rad s), heading-error integral (8.33)
-    k_phi: float = 0.0  # N m/rad, roll angle (beyond the hydrostatic W z_g)
-    k_p: float = 2.0 * _ZETA_PHI * math.sqrt(ROLL_STIFFNESS / ROLL_INERTIA) * ROLL_INERTIA  # N m s/rad (1.69)
-    k_iphi: float = ROLL_STIFFNESS / _T_PHI  # N m/(rad s), roll-angle integral (1.17)
+    lateral_lookahead: float = _DESIGN["lateral_lookahead"]  # m, lateral LOS look-ahead Delta_h (6 m)
+    k_psi: float = _DESIGN["k_psi"]  # N m/rad, heading error (25.0)
+    k_r: float = _DESIGN["k_r"]  # N m s/rad, yaw rate (25.0)
+    k_ipsi: float = _DESIGN["k_ipsi"]  # N m/(rad s), heading-error integral (8.33)
+    k_phi: float = _DESIGN["k_phi"]  # N m/rad, roll angle (beyond the hydrostatic W z_g)
+    k_p: float = _DESIGN["k_p"]  # N m s/rad, roll rate (1.69)
+    k_iphi: float = _DESIGN["k_iphi"]  # N m/(rad s), roll-angle integral (1.17)
     yaw_integral_max: float = 2.0  # N m, clamp on |k_ipsi int(e_psi)|
     roll_integral_max: float = 0.6  # N m, clamp on |k_iphi int(phi)|
 
@@ -88,47 +118,6 @@ class LateralGains:
             raise ValueError(
                 f"LateralGains.lateral_lookahead must be positive (m), got {self.lateral_lookahead!r}"
             )
-
-    @classmethod
-    def from_bandwidths(
-        cls,
-        omega_psi: float = _OMEGA_PSI,
-        zeta_phi: float = _ZETA_PHI,
-        T_phi: float = _T_PHI,
-        U: float = _U_DESIGN,
-        yaw_inertia: float = YAW_INERTIA,
-        roll_inertia: float = ROLL_INERTIA,
-        roll_stiffness: float = ROLL_STIFFNESS,
-        **overrides,
-    ) -> LateralGains:
-        """Gains from the yaw bandwidth omega_psi (rad/s), roll damping ratio and integral time T_phi (s).
-
-        U (m/s) is the design speed for the LOS look-ahead Delta_h = 6 U / omega_psi.
-        """
-        for name, v in (
-            ("omega_psi", omega_psi),
-            ("zeta_phi", zeta_phi),
-            ("T_phi", T_phi),
-            ("U", U),
-            ("yaw_inertia", yaw_inertia),
-            ("roll_inertia", roll_inertia),
-            ("roll_stiffness", roll_stiffness),
-        ):
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"{name} must be positive and finite, got {v!r}")
-        w, J = omega_psi, yaw_inertia
-        omega_0 = math.sqrt(roll_stiffness / roll_inertia)
-        values = dict(
-            lateral_lookahead=6.0 * U / w,
-            k_psi=3.0 * J * w * w,
-            k_r=3.0 * J * w,
-            k_ipsi=J * w**3,
-            k_phi=0.0,
-            k_p=2.0 * zeta_phi * omega_0 * roll_inertia,
-            k_iphi=roll_stiffness / T_phi,
-        )
-        values.update(overrides)
-        return cls(**values)
 
 
 class LateralHold:
