@@ -256,16 +256,6 @@ class FinAllocator(_BoxAllocator):
         super()._set_bounds(stuck)
         self._ylo[:] = self._lower / self._scale
         self._yhi[:] = self._upper / self._scale
-        self._box = list(zip(self._lower.tolist(), self._upper.tolist()))  # (lower, upper) per fin
-
-    def _clip_to_box(self, x: np.ndarray) -> list[float]:
-        """The solver's x (solver units) in rad, clipped to the box: bounds and stuck fins exact.
-
-        Floats, not np.clip and np.isfinite: measured 5.4 us less per control step on the planar
-        closed loop (benchmarks/bench_control.py, of about 92 us). Copies out of solver memory,
-        which the next solve overwrites; a NaN passes through to the caller's check.
-        """
-        return [min(max(v * self._scale, lo), hi) for v, (lo, hi) in zip(x.tolist(), self._box)]
 
     # solving -------------------------------------------------------------------------------
     def _fill(self, tau_qd: float, u: float) -> None:
@@ -287,9 +277,11 @@ class FinAllocator(_BoxAllocator):
         status = self._solver.solve()
         self.last_piqp_status = status
         if status == piqp.PIQP_SOLVED:
-            fins = self._clip_to_box(self._solver.result.x)
-            if all(map(math.isfinite, fins)):
-                return np.array(fins), AllocStatus.SOLVED
+            # A new array (result.x is a view the next solve overwrites), clipped to the box so
+            # that the bounds and stuck fins (lower = upper) are exact; NaN survives np.clip.
+            fins = np.clip(self._solver.result.x * self._scale, self._lower, self._upper)
+            if np.isfinite(fins).all():
+                return fins, AllocStatus.SOLVED
         self.n_fallbacks += 1
         return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
 
