@@ -27,16 +27,10 @@ from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controlle
 from xauv_mj.control.lateral import LateralGains, LateralHold
 from xauv_mj.vehicle.params import VehicleParams
 
-_MEASURED = ("time", "position", "pitch", "pitch_rate", "fin_angles")  # Assumption 3
-_MEASURED_LATERAL = ("lateral", "heading", "roll", "roll_rate", "yaw_rate")  # free tasks only
 
-
-def _entries(observation: Mapping[str, np.ndarray], keys: tuple[str, ...]) -> list:
-    """The observation's entries ``keys``, or ValueError naming a missing key and the keys present."""
-    try:
-        return [observation[key] for key in keys]
-    except KeyError as exc:
-        raise ValueError(f"observation has no entry {exc.args[0]!r}; it has {sorted(observation)}") from None
+def _missing_entry(error: KeyError, observation: Mapping[str, np.ndarray]) -> ValueError:
+    """The ValueError for an observation without the entry of ``error``, naming the keys present."""
+    return ValueError(f"observation has no entry {error.args[0]!r}; it has {sorted(observation)}")
 
 
 class ControllerPolicy:
@@ -144,11 +138,18 @@ class ControllerPolicy:
 
     def measurement(self, observation: Mapping[str, np.ndarray]) -> Measurement:
         """The controller's Measurement from the named observation (no velocities are read)."""
-        time, position, pitch, pitch_rate, fin_angles = _entries(observation, _MEASURED)
-        x, z = np.asarray(position, dtype=float)
-        return Measurement(
-            t=float(time), x=float(x), z=float(z), theta=float(pitch), q=float(pitch_rate), fins=fin_angles
-        )
+        try:
+            x, z = observation["position"].tolist()
+            return Measurement(
+                t=float(observation["time"]),
+                x=x,
+                z=z,
+                theta=float(observation["pitch"]),
+                q=float(observation["pitch_rate"]),
+                fins=observation["fin_angles"],
+            )
+        except KeyError as exc:
+            raise _missing_entry(exc, observation) from None
 
     def __call__(self, timestep) -> np.ndarray:
         """The action ``[thrust, fin1..fin4]`` for ``timestep``; the first step of an episode resets."""
@@ -158,9 +159,17 @@ class ControllerPolicy:
             if self.lateral_hold is not None:
                 self.lateral_hold.reset(meas.t)
         if self.lateral_hold is not None:
-            y, psi, phi, p, r = (float(v) for v in _entries(timestep.observation, _MEASURED_LATERAL))
-            self._lateral_demand = self.lateral_hold.step(meas.t, y, psi, phi, p, r)
+            self._lateral_demand = self._lateral_step(meas.t, timestep.observation)
         return self.controller.step(meas).as_action()
+
+    def _lateral_step(self, t: float, observation) -> tuple[float, float]:
+        """(K_d, N_d) of the lateral hold from the free task's lateral deviation, heading, roll, p, r."""
+        try:
+            entries = [observation[key] for key in ("lateral", "heading", "roll", "roll_rate", "yaw_rate")]
+        except KeyError as exc:
+            raise _missing_entry(exc, observation) from None
+        y, psi, phi, p, r = (float(v) for v in entries)
+        return self.lateral_hold.step(t, y, psi, phi, p, r)
 
     def diagnostics(self) -> dict:
         """The controller's internal signals of the last step (observer estimates, desired values)."""
