@@ -4,7 +4,7 @@ Targets (issue 3): <= 50 us per control step; PIQP >= 10x faster than SLSQP, mea
 same run. Inputs are recorded from a closed-loop run on the paper plant, so the solver sees the
 fin requests of a real trajectory (including the saturated start-up).
 
-    python benchmarks/bench_control.py [--steps N]
+    python benchmarks/bench_control.py [--seconds S]
     python benchmarks/bench_control.py --errata     # the closed-loop table of docs/errata_control.md
 """
 
@@ -16,12 +16,13 @@ import time
 
 import numpy as np
 
+from xauv_mj import tasks
 from xauv_mj.control.allocation import FinAllocator
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions, Measurement, make_controller
+from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
-from xauv_mj.tasks.base import CONTROL_TIMESTEP
+from xauv_mj.experiments.runner import run_episode
 from xauv_mj.vehicle.params import VehicleParams
 
 ERRATA_VARIANTS = {
@@ -38,18 +39,15 @@ ERRATA_VARIANTS = {
     "conditional integral + f tol 1e-2": dict(surge_integral="conditional", f_tol=1e-2),
 }
 
-TABLE2 = {
-    "nominal": "nominal",
-    "case 1": "case1",
-    "case 2": "case2",
-    "case 3": "case3",
-    "case 4": "case4",
-    "case 5": "case5",
-    "case 6": "case6",
-    "case 7": "case7",
-    "case 8, xi 0.5": "case8",
-    "case 8, xi 1": "case8_xi1",
-}
+TABLE2 = ("nominal", "case1", "case2", "case3", "case4", "case5", "case6", "case7", "case8", "case8_xi1")
+
+
+def paper_run(
+    task: str = "nominal", controller: str = "proposed", *, environment_kwargs=None, **policy_kwargs
+):
+    """The log of a 150 s run of ``task`` on the paper plant (the runner, as every run)."""
+    env = tasks.load("paper", task, task_kwargs={"time_limit": 150.0}, environment_kwargs=environment_kwargs)
+    return run_episode(env, ControllerPolicy.for_environment(env, controller, **policy_kwargs))
 
 
 def _row(log) -> str:
@@ -59,17 +57,12 @@ def _row(log) -> str:
     return f"{100 * s['AVE']:8.3f} {100 * s['MAX']:8.3f} {100 * s['STDEV']:8.3f} {settle:8.1f}"
 
 
-def _paper_run(task: str = "nominal", controller: str = "proposed", **kwargs):
-    """The log of ``task`` on the paper plant through the runner (keywords of runner.run)."""
-    return runner.run(task, controller, "paper", **kwargs).log
-
-
-def _paper_run_at(control_timestep: float):
-    """The nominal run on the paper plant with another control step (erratum 11)."""
-    env = runner.make_environment(
-        "nominal", "paper", environment_kwargs={"control_timestep": control_timestep}
-    )
-    return runner.run_episode(env, ControllerPolicy.for_environment(env, "proposed"))
+def _as_printed_row() -> str:
+    """E1 + E2: the plant and the controller's model both with the printed Table 1 values."""
+    try:
+        return _row(runner.run("nominal", "proposed", "paper", params=VehicleParams.as_printed()).log)
+    except DivergenceError as exc:
+        return f"diverged: {exc}"
 
 
 def errata_table() -> None:
@@ -78,138 +71,117 @@ def errata_table() -> None:
     for name in ("proposed", "smc"):
         print(f"\n{name}: Section 4.2 nominal run under each reading\n{head}")
         for label, opts in ERRATA_VARIANTS.items():
-            print(f"{label:46s} {_row(_paper_run(controller=name, control_options=ControlOptions(**opts)))}")
-    label = "proposed, E1+E2 as printed (plant + model)"
-    try:
-        print(f"{label:46s} {_row(_paper_run(params=VehicleParams.as_printed()))}")
-    except DivergenceError as exc:
-        print(f"{label:46s} diverged: {exc}")
+            print(f"{label:46s} {_row(paper_run(controller=name, options=opts))}")
+    print(f"{'proposed, E1+E2 as printed (plant + model)':46s} {_as_printed_row()}")
     for name in CONTROLLERS:
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
-        for label, task in TABLE2.items():
-            print(f"{label:46s} {_row(_paper_run(task, name))}")
+        for task in TABLE2:
+            print(f"{task:46s} {_row(paper_run(task, name))}")
     print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
-    for label in ("nominal", "case 4", "case 8, xi 0.5", "case 8, xi 1"):
-        log = _paper_run(TABLE2[label], control_options=ControlOptions(allocation_units="deg"))
-        print(f"{label:46s} {_row(log)}")
+    for task in ("nominal", "case4", "case8", "case8_xi1"):
+        print(f"{task:46s} {_row(paper_run(task, options=dict(allocation_units='deg')))}")
     print()
     for dt in (0.01, 0.05):
-        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(_paper_run_at(dt))}")
+        log = paper_run(environment_kwargs={"control_timestep": dt})
+        print(f"{f'E11 proposed, dt = {dt:g} s':46s} {_row(log)}")
 
 
-def _best_of(fn, repeats: int) -> float:
-    """Median over ``repeats`` of one call of fn() that returns its own per-item time (s)."""
-    return statistics.median(fn() for _ in range(repeats))
+def _per_item(run, items, repeats: int, setup=None) -> float:
+    """Median over ``repeats`` of the time per item (us) of ``run(item)`` over ``items``;
+    ``setup()`` runs untimed before each pass."""
+
+    def once():
+        if setup is not None:
+            setup()
+        t0 = time.perf_counter()
+        for item in items:
+            run(item)
+        return (time.perf_counter() - t0) / len(items)
+
+    return 1e6 * statistics.median(once() for _ in range(repeats))
+
+
+def record_nominal(seconds: float) -> dict:
+    """Measurements and allocation requests of the nominal run on the paper plant."""
+    env = tasks.load("paper", "nominal", task_kwargs={"time_limit": seconds})
+    log = run_episode(env, ControllerPolicy.for_environment(env))
+    fields = list(zip(*(log[k].tolist() for k in ("t", "x", "z", "theta", "q")), log["fins"]))
+    return {
+        "duration": float(log["t"][-1]),
+        "fields": fields,  # (t, x, z, theta, q, fins) per step
+        "measurements": [Measurement(t, x, z, theta, q, fins) for t, x, z, theta, q, fins in fields],
+        "requests": list(zip(log["tau_qd"].tolist(), log["u_hat"].tolist())),
+    }
+
+
+def time_steps(rec: dict, repeats: int) -> dict:
+    """One control step (controller + allocation) of each controller, us."""
+    out = {}
+    meas = rec["measurements"]
+    for name in CONTROLLERS:
+        c = make_controller(name)
+        out[f"step_{name}_us"] = _per_item(c.step, meas, repeats, setup=lambda c=c: c.reset(meas[0]))
+    c = make_controller("proposed")
+
+    def build_and_step(f):
+        c.step(Measurement(t=f[0], x=f[1], z=f[2], theta=f[3], q=f[4], fins=f[5]))
+
+    out["step_with_measurement_us"] = _per_item(
+        build_and_step, rec["fields"], repeats, setup=lambda: c.reset(meas[0])
+    )
+    return out
+
+
+def time_allocation(pairs: list, repeats: int) -> dict:
+    """PIQP against the exact one-axis formula and SLSQP on the same requests, in the same run, us."""
+    alloc = FinAllocator(xi=0.5)
+    sub = pairs[:: max(1, len(pairs) // 500)]  # SLSQP is slow: 500 requests spread over the run
+    out = {
+        "piqp_us": _per_item(lambda p: alloc.allocate(*p), pairs, repeats),
+        "exact_us": _per_item(lambda p: alloc.allocate_exact(*p), pairs, repeats),
+        "slsqp_us": _per_item(lambda p: alloc.allocate_slsqp(*p), sub, 3),
+        "slsqp_default_ftol_us": _per_item(lambda p: alloc.allocate_slsqp(*p, ftol=1e-6), sub, 3),
+        "n_requests": len(pairs),
+        "n_slsqp": len(sub),
+    }
+    out["slsqp_over_piqp"] = out["slsqp_us"] / out["piqp_us"]
+    out["max_objective_diff"] = max(
+        abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u))
+        for t, u in sub
+    )
+    return out
+
+
+def report(out: dict, n: int, duration: float, repeats: int) -> None:
+    print(f"control steps replayed: {n} (a {duration:.0f} s nominal run), median of {repeats}")
+    for name in CONTROLLERS:
+        us = out[f"step_{name}_us"]
+        print(f"  {name:>8s} step (controller + allocation): {us:7.1f} us   target <= 50 us")
+    print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
+    print(f"allocation of eq. (39), xi = 0.5, {out['n_requests']} requests from the run:")
+    print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
+    print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
+    print(f"  scipy SLSQP ({out['n_slsqp']} requests):         {out['slsqp_us']:7.1f} us")
+    print(f"  scipy SLSQP, default ftol 1e-6:        {out['slsqp_default_ftol_us']:7.1f} us")
+    print(
+        f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
+        f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x"
+    )
+    print(f"  max |J_piqp - J_slsqp(ftol 1e-14)| = {out['max_objective_diff']:.2e}")
 
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=7501, help="control steps to replay (default: a 150 s run)")
+    ap.add_argument("--seconds", type=float, default=150.0, help="length of the nominal run to replay, s")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--errata", action="store_true", help="print the closed-loop errata table instead")
     args = ap.parse_args(argv)
     if args.errata:
         errata_table()
         return {}
-
-    # record measurements and allocation requests from the nominal closed loop
-    log = _paper_run(time_limit=CONTROL_TIMESTEP * (args.steps - 1))
-    n = log.n_steps
-    meas = [
-        Measurement(
-            float(log["t"][k]), log["x"][k], log["z"][k], log["theta"][k], log["q"][k], log["fins"][k]
-        )
-        for k in range(n)
-    ]
-    taus = log["tau_qd"]
-    us = log["u_hat"]
-    out = {}
-
-    for name in CONTROLLERS:
-        c = make_controller(name)
-
-        def replay(c=c):
-            c.reset(meas[0])
-            t0 = time.perf_counter()
-            for m in meas:
-                c.step(m)
-            return (time.perf_counter() - t0) / n
-
-        out[f"step_{name}_us"] = 1e6 * _best_of(replay, args.repeats)
-
-    c = make_controller("proposed")
-
-    def replay_with_measurement():
-        c.reset(meas[0])
-        t0 = time.perf_counter()
-        for k in range(n):
-            c.step(
-                Measurement(
-                    float(log["t"][k]), log["x"][k], log["z"][k], log["theta"][k], log["q"][k], log["fins"][k]
-                )
-            )
-        return (time.perf_counter() - t0) / n
-
-    out["step_with_measurement_us"] = 1e6 * _best_of(replay_with_measurement, args.repeats)
-
-    # PIQP against SLSQP on the same requests, in the same run
-    alloc = FinAllocator(xi=0.5)
-    pairs = list(zip(taus.tolist(), us.tolist()))
-
-    def piqp_run():
-        t0 = time.perf_counter()
-        for tau, u in pairs:
-            alloc.allocate(tau, u)
-        return (time.perf_counter() - t0) / len(pairs)
-
-    def exact_run():
-        t0 = time.perf_counter()
-        for tau, u in pairs:
-            alloc.allocate_exact(tau, u)
-        return (time.perf_counter() - t0) / len(pairs)
-
-    sub = pairs[:: max(1, len(pairs) // 500)]  # SLSQP is slow: 500 requests spread over the run
-
-    def slsqp_run():
-        t0 = time.perf_counter()
-        for tau, u in sub:
-            alloc.allocate_slsqp(tau, u)
-        return (time.perf_counter() - t0) / len(sub)
-
-    def slsqp_loose_run():
-        t0 = time.perf_counter()
-        for tau, u in sub:
-            alloc.allocate_slsqp(tau, u, ftol=1e-6)
-        return (time.perf_counter() - t0) / len(sub)
-
-    out["piqp_us"] = 1e6 * _best_of(piqp_run, args.repeats)
-    out["slsqp_default_ftol_us"] = 1e6 * _best_of(slsqp_loose_run, 3)
-    out["exact_us"] = 1e6 * _best_of(exact_run, args.repeats)
-    out["slsqp_us"] = 1e6 * _best_of(slsqp_run, 3)
-    out["slsqp_over_piqp"] = out["slsqp_us"] / out["piqp_us"]
-    # agreement on the sampled requests: objective difference
-    dJ = max(
-        abs(alloc.cost(alloc.allocate(t, u)[0], t, u) - alloc.cost(alloc.allocate_slsqp(t, u), t, u))
-        for t, u in sub
-    )
-    out["max_objective_diff"] = dJ
-
-    print(f"control steps replayed: {n} (a {log['t'][-1]:.0f} s nominal run), median of {args.repeats}")
-    for name in CONTROLLERS:
-        print(
-            f"  {name:>8s} step (controller + allocation): {out[f'step_{name}_us']:7.1f} us   target <= 50 us"
-        )
-    print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
-    print(f"allocation of eq. (39), xi = 0.5, {len(pairs)} requests from the run:")
-    print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
-    print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
-    print(f"  scipy SLSQP ({len(sub)} requests):         {out['slsqp_us']:7.1f} us")
-    print(f"  scipy SLSQP, default ftol 1e-6:        {out['slsqp_default_ftol_us']:7.1f} us")
-    print(
-        f"  SLSQP / PIQP = {out['slsqp_over_piqp']:.1f}x (ftol 1e-14), "
-        f"{out['slsqp_default_ftol_us'] / out['piqp_us']:.1f}x (ftol 1e-6)   target >= 10x"
-    )
-    print(f"  max |J_piqp - J_slsqp(ftol 1e-14)| = {dJ:.2e}")
+    rec = record_nominal(args.seconds)
+    out = time_steps(rec, args.repeats) | time_allocation(rec["requests"], args.repeats)
+    report(out, len(rec["measurements"]), rec["duration"], args.repeats)
     return out
 
 

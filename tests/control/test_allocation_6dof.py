@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import optimize
 
 from xauv_mj.control.allocation import (
     DEFAULT_AXIS_WEIGHTS,
@@ -39,7 +40,7 @@ def _instances(n, seed, tau_scale, n_stuck_max=2):
 
 def test_moment_matrix_matches_the_vehicle_table_and_the_plant():
     B = fin_moment_matrix()
-    # vehicle.md, X-fin table (per unit u^2 delta, two printed decimals)
+    # docs/vehicle.md, X-fin table (per unit u^2 delta, two printed decimals)
     np.testing.assert_allclose(B[0], [-0.41, -0.41, 0.41, 0.41], atol=0.006)
     np.testing.assert_allclose(B[1], [-2.17, 2.17, -2.17, 2.17], atol=0.006)
     np.testing.assert_allclose(B[2], [-2.17, -2.17, -2.17, -2.17], atol=0.006)
@@ -53,7 +54,7 @@ def test_moment_matrix_matches_the_vehicle_table_and_the_plant():
 
 def test_fin_modes_are_pure_axes():
     B = fin_moment_matrix()
-    # vehicle.md: (-,+,-,+) pitch, (+,+,+,+) yaw, (+,+,-,-) roll, (+,-,-,+) no moment (exact up to rounding)
+    # docs/vehicle.md: (-,+,-,+) pitch, (+,+,+,+) yaw, (+,+,-,-) roll, (+,-,-,+) no moment (exact up to rounding)
     for mode, axis in (((-1, 1, -1, 1), 1), ((1, 1, 1, 1), 2), ((1, 1, -1, -1), 0)):
         m = B @ np.array(mode, dtype=float)
         others = [a for a in range(3) if a != axis]
@@ -111,8 +112,28 @@ def test_unsaturated_solution_is_the_regularised_least_squares():
 
 
 def _regularised_cost(a, d, tau, u):
-    e = np.array(a.weights) * (a.moments(d, u) - tau)
+    e = np.array(a.weights) * ((u * u) * (a.B @ d) - tau)
     return a.xi * float(e @ e) + a.weight_effort * float(d @ d)
+
+
+def _bvls_reference(a, tau_d, u):
+    """The same box problem by scipy's bounded least squares (BVLS): the squared norm of
+    [sqrt(xi) W (u^2 B d - tau); sqrt(w) d] over the free fins, stuck fins held."""
+    tau = np.asarray(tau_d, dtype=float)
+    lower, upper = a.lower, a.upper
+    free = upper > lower
+    out = lower.copy()
+    if not np.any(free):
+        return out
+    sw = np.sqrt(a.xi) * np.array(a.weights)
+    Bf = u * u * a.B[:, free]
+    rhs = tau - u * u * (a.B[:, ~free] @ out[~free])
+    nf = int(free.sum())
+    A = np.vstack([sw[:, None] * Bf, math.sqrt(a.weight_effort) * np.eye(nf)])
+    b = np.concatenate([sw * rhs, np.zeros(nf)])
+    res = optimize.lsq_linear(A, b, bounds=(lower[free], upper[free]), method="bvls", tol=1e-14)
+    out[free] = np.clip(res.x, lower[free], upper[free])
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +143,7 @@ def saturating_solutions():
         a = allocs.setdefault((xi, w), ThreeAxisFinAllocator(xi=xi, weights=w))
         a.set_stuck_fins(stuck)
         d, status = a.allocate(tau, u)
-        rows.append((a, stuck, u, tau, d, status, a.allocate_reference(tau, u)))
+        rows.append((a, stuck, u, tau, d, status, _bvls_reference(a, tau, u)))
     return rows
 
 
@@ -188,5 +209,5 @@ def test_weights_and_inputs_are_checked():
     a = ThreeAxisFinAllocator()
     with pytest.raises(ValueError, match="finite"):
         a.allocate((0.0, math.nan, 0.0), 1.0)
-    with pytest.raises(ValueError, match="stuck"):
+    with pytest.raises(ValueError, match="fin number"):
         a.set_stuck_fins({5: 0.0})

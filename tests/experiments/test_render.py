@@ -83,9 +83,10 @@ def test_overlay_text_is_drawn(video):
 
 def test_reference_path_and_trail_are_drawn(video):
     _on_reference(video)
-    bare = video.renderer.render().astype(int)
     phys = video.env.physics
     hull = phys.data.xpos[phys.model.name2id("hull", "body")]
+    video.renderer.look_at(hull)  # the follow camera is aimed by frame(); tests may run in any order
+    bare = video.renderer.render().astype(int)
     line = np.array([hull + [-1.5, 0.0, 0.8], hull + [1.5, 0.0, 0.8]])  # 0.8 m above the hull
     drawn = video.renderer.render(lines=[(line, (1.0, 0.0, 0.0, 1.0))]).astype(int)
     changed = np.abs(drawn - bare).sum(axis=2) > 30

@@ -104,7 +104,7 @@ def episode(run: Run) -> dict[str, np.ndarray]:
     """Run one episode of ``run`` with the runner's episode loop and return its log as plain arrays."""
     module = tasks.plant_module(run.plant)
     env = make_environment(run.scenario, module.make_physics, free=run.plant == "mujoco-6dof", random=0)
-    policy_kwargs = {} if run.lateral_hold is None else {"lateral": "hold" if run.lateral_hold else "none"}
+    policy_kwargs = {} if run.lateral_hold is None else {"lateral_hold": run.lateral_hold}
     policy = ControllerPolicy.for_environment(env, run.controller, **policy_kwargs)
     log = dict(runner.run_episode(env, policy))
     for name in _HORIZONTAL:
