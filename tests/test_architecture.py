@@ -151,7 +151,7 @@ def test_module_imports_have_no_cycle():
 
 def test_function_level_imports_are_only_for_heavy_optional_dependencies():
     bad = []
-    for name, path in MODULES.items():
+    for path in MODULES.values():
         tree = ast.parse(path.read_text())
         for fn in (n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))):
             for node in ast.walk(fn):
