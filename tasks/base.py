@@ -38,6 +38,7 @@ from dm_control.utils import rewards
 from dm_env import specs
 
 from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.errors import ACTION_NAMES
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
 from xauv_mj.vehicle.params import HullGeometry, VehicleParams
@@ -47,8 +48,6 @@ _REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
 _REWARD_MARGIN = HullGeometry().length  # (Meters) reward falls to 0.1 one hull length further out
 _REWARD_VALUE_AT_MARGIN = 0.1
 _DEG = math.pi / 180.0
-
-ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
 
 def default_trajectory() -> Sinusoid:
@@ -78,12 +77,8 @@ class TrackingTask(control.Task):
         self.trajectory = trajectory if trajectory is not None else default_trajectory()
         self.params = params
         self._disturbance = disturbance_case(scenario.disturbance_case)
-        self._lo = np.array([-params.thrust_max] + [-params.fin_max] * 4)
-        self._hi = np.array([params.thrust_max] + [params.fin_max] * 4)
-        self._action_spec = specs.BoundedArray(
-            (5,), np.float64, self._lo, self._hi, name="\t".join(ACTION_NAMES)
-        )
-        self.last_action = np.zeros(5)
+        high = np.array([params.thrust_max] + [params.fin_max] * 4)
+        self._action_spec = specs.BoundedArray((5,), np.float64, -high, high, name="\t".join(ACTION_NAMES))
 
     @property
     def random(self) -> np.random.RandomState:
@@ -106,25 +101,11 @@ class TrackingTask(control.Task):
         physics.set_disturbance(self._disturbance)
         physics.set_stuck_fins(self.scenario.stuck_fin_map)
         physics.set_planar_state(self.initial_state())
-        self.last_action = np.zeros(5)
 
     def before_step(self, action, physics) -> None:
-        """Check the action by name and shape, clip it to the ctrlrange, send it to the actuators."""
-        try:
-            a = np.asarray(action, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
-        if a.shape != (5,):
-            raise ValueError(
-                f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}"
-            )
-        finite = np.isfinite(a)
-        if not finite.all():
-            i = int(np.argmin(finite))
-            raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {a[i]!r} in {a.tolist()!r}")
-        vals = np.clip(a, self._lo, self._hi)
-        self.last_action = vals
-        physics.set_control(vals)
+        """Send ``action`` to the actuators: the physics checks it by name and shape, and the
+        actuators clip it to their range (MuJoCo's ctrlrange; the paper plant clips the same)."""
+        physics.set_control(action)
 
     def reference(self, t: float) -> tuple[float, float]:
         """Desired (x_d, z_d) at time t, m."""

@@ -9,6 +9,8 @@ import numpy as np
 from dm_control.rl.control import PhysicsError
 
 N_FINS = 4  # fins are numbered 1..4 at every interface (Table 2)
+# An action is [thrust (N), fin1..fin4 (rad)]: the actuators of the MJCF, in its order.
+ACTION_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
 
 
 class DivergenceError(PhysicsError):
@@ -63,3 +65,18 @@ def check_stuck_fins(
             raise ValueError(f"stuck angle of fin {k} is {angle!r} rad, beyond the limit +-{fin_max:.6g} rad")
         out[k] = min(max(a, -fin_max), fin_max)
     return out
+
+
+def check_action(action) -> np.ndarray:
+    """``action`` as a float array [thrust, fin1..fin4] of shape (5,); ValueError naming a bad entry."""
+    try:
+        a = np.asarray(action, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
+    if a.shape != (len(ACTION_NAMES),):
+        raise ValueError(f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
+    finite = np.isfinite(a)
+    if not finite.all():
+        i = int(np.argmin(finite))
+        raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {a[i]!r} in {a.tolist()!r}")
+    return a

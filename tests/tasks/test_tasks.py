@@ -183,9 +183,18 @@ def test_bad_actions_raise_value_errors_naming_them():
         env.step(np.array([0.0, 0.0, np.nan, 0.0, 0.0]))
     with pytest.raises(ValueError, match="thrust must be finite"):
         env.step([np.inf, 0, 0, 0, 0])
-    # Out-of-range but finite values are clipped to the ctrlrange, as MuJoCo does.
+    # Out-of-range but finite values are clipped to the actuators' range, as MuJoCo does: the
+    # paper plant's ideal fins sit at the limits.
     env.step([100.0, 1.0, -1.0, 0.0, 0.0])
-    np.testing.assert_allclose(env.task.last_action, [6.48, 30 * _DEG, -30 * _DEG, 0.0, 0.0])
+    np.testing.assert_allclose(env.physics.fin_angles(), [30 * _DEG, -30 * _DEG, 0.0, 0.0])
+
+
+def test_out_of_range_actions_are_clipped_by_mujoco_ctrlrange():
+    env = _load("mujoco", "nominal", time_limit=1.0)
+    env.reset()
+    env.step([100.0, 1.0, -1.0, 0.0, 0.0])
+    # The thrust actuator's force is its clamped control (gear 1): Table 1's 6.48 N.
+    assert env.physics.data.actuator_force[0] == pytest.approx(6.48, abs=1e-12)
 
 
 def test_load_names_unknown_plants_tasks_and_keywords():

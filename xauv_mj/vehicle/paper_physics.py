@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from dm_control.rl import control
 
-from xauv_mj.errors import DivergenceError, check_finite, check_stuck_fins
+from xauv_mj.errors import DivergenceError, check_action, check_finite, check_stuck_fins
 from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
 from xauv_mj.vehicle.paper_model import PaperModel
 from xauv_mj.vehicle.params import VehicleParams
@@ -88,10 +88,7 @@ class PaperPhysics(control.Physics):
     def set_control(self, action: Sequence[float]) -> None:
         """``action`` = [thrust (N), fin1..fin4 (rad)], clipped to Remark 1's limits; stuck fins
         ignore their commands. The signature of :meth:`AUVPhysics.set_control`."""
-        a = np.asarray(action, dtype=float)
-        if a.shape != (5,):
-            raise ValueError(f"action must be [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
-        check_finite("action", a)
+        a = check_action(action)
         thrust_max = self.params.thrust_max
         self._thrust = min(max(float(a[0]), -thrust_max), thrust_max)
         self._fin_cmd = a[1:].tolist()

@@ -28,14 +28,14 @@ from dm_control import mujoco as dm_mujoco
 from dm_control.mujoco.wrapper import core as dm_core
 from dm_control.rl import control
 
-from xauv_mj.errors import DivergenceError, check_finite, check_stuck_fins
+from xauv_mj.errors import ACTION_NAMES, DivergenceError, check_action, check_finite, check_stuck_fins
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.disturbances import Disturbance, no_disturbance
 from xauv_mj.vehicle.hydro_kernels import FreeKernel, LeapfrogKernel, PlanarKernel
 from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 
 VARIANTS = ("planar", "free")
-ACTUATOR_NAMES = ("thrust", "fin1", "fin2", "fin3", "fin4")
+ACTUATOR_NAMES = ACTION_NAMES  # the actuators of the MJCF carry the action names
 FIN_NAMES = ACTUATOR_NAMES[1:]  # a fin's joint, actuator, site and jointpos sensor share its name
 KEYFRAME = "rest"  # at rest, level, 10 m deep; one per variant
 _PLANAR_JOINTS = (
@@ -279,11 +279,7 @@ class AUVPhysics(dm_mujoco.Physics):
 
         MuJoCo clips to the ctrlrange (Table 1's limits: thrust +-6.48 N, fins +-30 deg).
         """
-        a = np.asarray(action, dtype=float)
-        if a.shape != (5,):
-            raise ValueError(f"action must be [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
-        check_finite("action", a)
-        self.data.ctrl[:] = a
+        self.data.ctrl[:] = check_action(action)
 
     def _hold_fins(self) -> bool:
         """Put locked fins at their angles (stuck, or the clipped command) with zero rate; True if
