@@ -30,18 +30,6 @@ XI_SWEEP = tuple(round(0.1 * k, 1) for k in range(1, 11))  # 0.1 .. 1.0 on case 
 QUICK_SWEEP_ANGLES_DEG = (-30, 0, 30)
 QUICK_XI_SWEEP = (0.1, 0.5, 1.0)
 QUICK_TIME_LIMIT = 60.0  # s, just past the steady-state start: enough for finite statistics
-_PAPER_ROLES = (
-    "nominal",
-    "case1",
-    "case2",
-    "case3",
-    "case4",
-    "case5",
-    "case6",
-    "case7",
-    "case8",
-    "case8_xi1",
-)
 _HORIZONTAL = ("y", "roll", "yaw")  # logged only by the 6-DOF plant; zero by construction elsewhere
 
 
@@ -72,7 +60,7 @@ def xi_case8(xi: float) -> Scenario:
 
 def paper_scenarios(quick: bool = False) -> dict[str, Scenario]:
     """The scenarios of Sections 4.2-4.4 by role, plus the stuck-angle and xi sweeps."""
-    out = {name: scenario(name) for name in _PAPER_ROLES}
+    out = dict(tasks.SCENARIOS)  # Sections 4.2-4.4 and Table 2, by name
     angles, xis = (QUICK_SWEEP_ANGLES_DEG, QUICK_XI_SWEEP) if quick else (SWEEP_ANGLES_DEG, XI_SWEEP)
     out.update({f"sweep{a:+d}": stuck_sweep(a) for a in angles})
     out.update({f"xi{xi:.1f}": xi_case8(xi) for xi in xis})
