@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
+
+from xauv_mj.errors import check_fin_number, check_finite, check_stuck_fins
 
 _DEG = math.pi / 180.0
 
@@ -18,6 +21,10 @@ _DEG = math.pi / 180.0
 PAPER_INITIAL_STATE = (0.0, 7.0, 0.0, 0.1, 0.0, 0.0)
 _TIME_LIMIT = 150.0  # (Seconds) the span of the paper's figures
 STEADY_STATE_START = 50.0  # (Seconds) start of the window for AVE/MAX/STDEV (Figs. 6 and 12)
+# (Seconds) the longest horizon, about 116 days: float64 time spaced 1.9e-9 s at 1e7 s still resolves
+# a 1 ms physics step; a longer horizon gets a ValueError instead of a clock that stops advancing.
+MAX_TIME_LIMIT = 1e7
+_MAX_STUCK_ANGLE = 30.0 * _DEG  # rad, the fin range of Table 1
 
 # Fig. 18: stuck angles across the whole fin range [-30, 30] deg; the paper does not print its grid.
 SWEEP_ANGLES_DEG = tuple(range(-30, 31, 5))
@@ -38,21 +45,29 @@ class Scenario:
     randomize_initial_state: bool = False  # perturb the start with the task's random state
 
     def __post_init__(self):
-        if self.disturbance_case not in (0, 1, 2, 3):
-            raise ValueError(f"disturbance_case must be 0..3, got {self.disturbance_case!r}")
-        seen = set()
-        for fin, angle in self.stuck_fins:
-            if fin not in (1, 2, 3, 4) or fin in seen:
-                raise ValueError(f"stuck fin numbers must be distinct in 1..4, got {self.stuck_fins!r}")
-            if not (math.isfinite(angle) and abs(angle) <= 30.0 * _DEG + 1e-12):
-                raise ValueError(f"stuck angle of fin {fin} must be within +-30 deg, got {angle!r} rad")
-            seen.add(fin)
+        for field in ("name", "description"):
+            if not isinstance(getattr(self, field), str):
+                raise ValueError(f"{field} must be a string, got {getattr(self, field)!r}")
+        if type(self.disturbance_case) is not int or self.disturbance_case not in (0, 1, 2, 3):
+            raise ValueError(f"disturbance_case must be an integer 0..3, got {self.disturbance_case!r}")
+        if not isinstance(self.stuck_fins, tuple):
+            raise ValueError(f"stuck_fins must be a tuple of (fin, angle rad) pairs, got {self.stuck_fins!r}")
+        check_stuck_fins(self.stuck_fins, _MAX_STUCK_ANGLE)
+        _check_real("xi", self.xi)
         if not (0.0 <= self.xi <= 1.0):
             raise ValueError(f"xi must be in [0, 1], got {self.xi!r}")
-        if len(self.initial_state) != 6 or not all(math.isfinite(v) for v in self.initial_state):
+        if not isinstance(self.initial_state, tuple) or len(self.initial_state) != 6:
             raise ValueError(f"initial_state must be 6 finite numbers, got {self.initial_state!r}")
-        if not (self.time_limit > 0 and math.isfinite(self.time_limit)):
-            raise ValueError(f"time_limit must be positive and finite, got {self.time_limit!r}")
+        for v in self.initial_state:
+            _check_real("initial_state", v)
+        check_time_limit(self.time_limit)
+        _check_real("steady_state_start", self.steady_state_start)
+        if self.steady_state_start < 0:
+            raise ValueError(f"steady_state_start must be >= 0 s, got {self.steady_state_start!r}")
+        if not isinstance(self.randomize_initial_state, bool):
+            raise ValueError(
+                f"randomize_initial_state must be True or False, got {self.randomize_initial_state!r}"
+            )
 
     @property
     def stuck_fin_map(self) -> dict[int, float]:
@@ -61,7 +76,22 @@ class Scenario:
 
     def with_time_limit(self, time_limit: float) -> Scenario:
         """The same scenario over another horizon (short runs in tests and the CLI)."""
-        return dataclasses.replace(self, time_limit=float(time_limit))
+        return dataclasses.replace(self, time_limit=check_time_limit(time_limit))
+
+
+def _check_real(name: str, value) -> None:
+    """ValueError naming ``name`` unless ``value`` is a finite real number (not a bool, not a string)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    check_finite(name, float(value))
+
+
+def check_time_limit(time_limit) -> float:
+    """``time_limit`` (s) as a float if it is a number in (0, :data:`MAX_TIME_LIMIT`]; else ValueError naming it."""
+    _check_real("time_limit", time_limit)
+    if not 0.0 < time_limit <= MAX_TIME_LIMIT:
+        raise ValueError(f"time_limit must be in (0, {MAX_TIME_LIMIT:g}] s, got {time_limit!r}")
+    return float(time_limit)
 
 
 def _stuck(*pairs_deg: tuple[int, float]) -> tuple[tuple[int, float], ...]:
@@ -94,13 +124,15 @@ SCENARIOS: Mapping[str, Scenario] = {s.name: s for s in _PAPER}
 
 def stuck_sweep(angle_deg: float = 0.0, fin: int = 1) -> Scenario:
     """Fig. 18: one fin stuck at ``angle_deg`` (degrees, within [-30, 30]), xi = 0.5."""
+    _check_real("stuck angle (deg)", angle_deg)
     angle_deg = float(angle_deg)
-    if not (math.isfinite(angle_deg) and -30.0 <= angle_deg <= 30.0):
+    if not -30.0 <= angle_deg <= 30.0:
         raise ValueError(f"stuck angle must be within [-30, 30] deg, got {angle_deg!r}")
+    fin = check_fin_number(fin)
     return Scenario(
         f"stuck_sweep_fin{fin}_{angle_deg:+g}deg",
         f"Fig. 18: fin {fin} stuck at {angle_deg:+g} deg, xi = 0.5",
-        stuck_fins=_stuck((int(fin), angle_deg)),
+        stuck_fins=_stuck((fin, angle_deg)),
     )
 
 

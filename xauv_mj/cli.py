@@ -1,7 +1,11 @@
 """The ``xauv`` command: list the tasks, run one (or the stuck-angle sweep), make the demo.
 
-Exit codes: 0 success; 2 bad input (unknown task, controller or plant, bad option values, an
-output path that cannot be written); 1 a run that failed (diverged, no renderer); 130 interrupted.
+Exit codes: 0 success; 2 a usage error (an unknown task, controller or plant, a bad option value,
+an --out that is not a writable folder); 1 a run that failed (diverged, no renderer, a result file
+that cannot be written or read back: the message names the path); 128 + the signal number when
+interrupted by SIGINT (130), SIGHUP (129) or SIGTERM (143), after keeping the finished results and
+the partial log of the episode in progress; 141 (128 + SIGPIPE) when the reader of the output went
+away, as for a Unix tool killed by SIGPIPE (``xauv list | head -1``), and silently.
 Subcommands are built by the ``_add_*`` functions listed in ``_SUBCOMMANDS``; a module of
 ``_PLUGIN_MODULES`` that defines ``add_subcommand(subparsers)`` adds its own (e.g. ``reproduce``).
 """
@@ -9,12 +13,16 @@ Subcommands are built by the ``_add_*`` functions listed in ``_SUBCOMMANDS``; a 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import io
 import math
+import os
+import signal
 import sys
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from xauv_mj import tasks
 from xauv_mj.control.controllers import CONTROLLERS
@@ -22,15 +30,74 @@ from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
 from xauv_mj.experiments.files import ensure_writable_dir
 from xauv_mj.experiments.render import VideoOptions
-from xauv_mj.tasks.scenarios import STEADY_STATE_START
+from xauv_mj.tasks.scenarios import STEADY_STATE_START, check_time_limit
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_SIGNAL_BASE = 128  # the shell's convention: a process ended by signal n exits 128 + n
+EXIT_BROKEN_PIPE = EXIT_SIGNAL_BASE + 13  # SIGPIPE (13 on Linux and macOS; Windows has no SIGPIPE)
+# Signals that end a run like Ctrl-C: a batch scheduler or `timeout` sends SIGTERM, a closed terminal SIGHUP.
+_STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
 _PLUGIN_MODULES = ("xauv_mj.experiments.reproduction", "xauv_mj.experiments.viewer")
 _DEFAULT_OUT = "renders"
 
 
 class UsageError(ValueError):
     """Bad input on the command line (exit code 2)."""
+
+
+class Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread like SIGINT's KeyboardInterrupt."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _stop_signals_interrupt() -> Iterator[None]:
+    """For the block, SIGTERM and SIGHUP raise :class:`Stopped`; the previous handlers come back after.
+
+    Only the main thread can set handlers (``signal.signal``); elsewhere the block runs unchanged.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise Stopped(signum)
+
+    previous = {s: signal.signal(s, stop) for s in _STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    try:
+        runner.check_seed(v)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+    return v
+
+
+def _duration(text: str) -> float:
+    v = _positive_float(text)
+    try:
+        return check_time_limit(v)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def _folder(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a folder name, got {text!r}")
+    return text
 
 
 def _positive_float(text: str) -> float:
@@ -131,11 +198,13 @@ def _add_run(sub) -> None:
     p.add_argument("task", help="task name (see `xauv list`)")
     _add_controller_and_plant(p)
     p.add_argument("--video", action="store_true", help="also render an MP4")
-    p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
-    p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
+    p.add_argument(
+        "--out", type=_folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
+    )
+    p.add_argument("--seed", type=_seed, default=0, help="task random seed 0..2**32-1 (default 0)")
     p.add_argument(
         "--duration",
-        type=_positive_float,
+        type=_duration,
         default=None,
         help="simulated seconds (default: the scenario's 150 s)",
     )
@@ -224,6 +293,10 @@ def _check_run_args(args) -> None:
         raise UsageError(f"--angle must be within [-30, 30] deg, got {args.angle:g}")
 
 
+def _say_partial(path) -> None:
+    print(f"xauv: the episode in progress is kept in {path}", file=sys.stderr)
+
+
 def _label(job: runner.Job) -> str:
     kwargs = dict(job.task_kwargs)
     return job.task if not kwargs else f"{job.task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
@@ -254,6 +327,7 @@ def _cmd_run(args) -> int:
         video=_video_options(args) if args.video else None,
         summary_name=summary_name,
         on_result=keep,
+        on_partial=_say_partial,
     )
     print(summary_table(rows), end="")
     if any(not math.isfinite(r["AVE"]) for r in rows):
@@ -271,9 +345,11 @@ def _cmd_run(args) -> int:
 
 def _add_demo(sub) -> None:
     p = sub.add_parser("demo", help="the nominal paper scenario: an MP4 and a tracking plot in renders/")
-    p.add_argument("--out", default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)")
+    p.add_argument(
+        "--out", type=_folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
+    )
     _add_controller_and_plant(p)
-    p.add_argument("--duration", type=_positive_float, default=None, help="simulated seconds (default 150)")
+    p.add_argument("--duration", type=_duration, default=None, help="simulated seconds (default 150)")
     p.add_argument("--no-video", action="store_true", help="skip the video (plot only)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_video_options(p)
@@ -288,7 +364,7 @@ def _cmd_demo(args) -> int:
     out = ensure_writable_dir(args.out)
     video = None if args.no_video else _video_options(args)
     t0 = time.perf_counter()
-    name = f"demo_nominal_{args.controller}_{args.plant}"
+    name = "demo_" + runner.run_name("nominal", args.controller, args.plant, time_limit=args.duration)
     res = runner.run(
         "nominal",
         args.controller,
@@ -298,6 +374,7 @@ def _cmd_demo(args) -> int:
         video=video,
         progress=not args.no_progress,
         name=name,
+        on_partial=_say_partial,
     )
     png = tracking_plot(
         res.log,
@@ -363,17 +440,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    with _stop_signals_interrupt():
+        return _run_command(args)
+
+
+def _run_command(args) -> int:
+    """``args.func(args)`` with every failure turned into a message on stderr and an exit code."""
     try:
-        return int(args.func(args) or EXIT_OK)
-    except KeyboardInterrupt:
-        print("xauv: interrupted; finished results are kept", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        code = int(args.func(args) or EXIT_OK)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return code
+    except KeyboardInterrupt as e:
+        signum = e.signum if isinstance(e, Stopped) else signal.SIGINT
+        print(
+            f"xauv: interrupted ({signal.Signals(signum).name}); finished results are kept", file=sys.stderr
+        )
+        return EXIT_SIGNAL_BASE + signum
+    except BrokenPipeError:
+        # Nobody reads stdout any more: point it at /dev/null so the interpreter's last flush is quiet.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except DivergenceError as e:
         print(f"xauv: error: the simulation diverged: {e}", file=sys.stderr)
         return EXIT_FAILED
     except ValueError as e:
         print(f"xauv: error: {e}", file=sys.stderr)
         return EXIT_USAGE
+    except OSError as e:  # a result file that cannot be written or read: str(e) names the path
+        print(f"xauv: error: {e}", file=sys.stderr)
+        return EXIT_FAILED
     except Exception as e:
         print(f"xauv: error: {type(e).__name__}: {e}", file=sys.stderr)
         return EXIT_FAILED

@@ -49,7 +49,7 @@ def test_run_prints_the_summary_table_and_writes_the_log(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "AVE cm" in out and "case4" in out and "pid" in out
     assert "need t >= 50 s" in out  # a 1 s run has no steady state, and says so
-    log = EpisodeLog.load(tmp_path / "case4_pid_paper.npz")
+    log = EpisodeLog.load(tmp_path / "case4_seed0_T1s_pid_paper.npz")
     assert log.n_steps == 51 and log.meta["controller"] == "pid"
 
 
@@ -156,7 +156,7 @@ def test_demo_writes_video_plot_and_log_and_says_where(tmp_path, capsys):
     assert code == 0
     out = capsys.readouterr().out
     names = sorted(p.name for p in tmp_path.iterdir())
-    stem = "demo_nominal_proposed_mujoco"
+    stem = "demo_nominal_seed0_T0.4s_proposed_mujoco"
     assert names == [f"{stem}.mp4", f"{stem}.npz", f"{stem}_tracking.png"]
     for name in names:
         assert str(tmp_path / name) in out
@@ -190,8 +190,8 @@ def test_run_with_video_on_the_paper_plant(tmp_path, capsys):
         ]
     )
     assert code == 0
-    assert (tmp_path / "case1_proposed_paper.mp4").exists()
-    assert "case1_proposed_paper.mp4" in capsys.readouterr().out
+    assert (tmp_path / "case1_seed0_T0.2s_proposed_paper.mp4").exists()
+    assert "case1_seed0_T0.2s_proposed_paper.mp4" in capsys.readouterr().out
 
 
 def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):

@@ -72,7 +72,9 @@ def test_run_logs_every_signal_and_saves_npz(tmp_path):
     assert set(saved) == set(log)
     np.testing.assert_array_equal(saved["fins"], log["fins"])
     assert saved.meta["task"] == "case1" and saved.meta["plant"] == "paper" and saved.meta["complete"] is True
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["case1_proposed_paper.npz"]  # no temp files left
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "case1_seed0_T2s_proposed_paper.npz"
+    ]  # no temp files left
 
 
 class _Interrupting:
@@ -103,7 +105,7 @@ def test_an_interrupted_run_keeps_what_it_finished(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         runner.run("nominal", "pid", "paper", time_limit=5.0, out_dir=tmp_path)
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert files == ["nominal_pid_paper.partial.npz"]
+    assert files == ["nominal_seed0_T5s_pid_paper.partial.npz"]
     part = EpisodeLog.load(tmp_path / files[0])
     assert part.n_steps == 30 and part.meta["complete"] is False
     assert part["t"][-1] == pytest.approx(29 * CONTROL_TIMESTEP)
@@ -113,7 +115,7 @@ def test_batch_writes_summary_after_each_episode_and_resumes(tmp_path):
     jobs = [Job("nominal", "pid", "paper", time_limit=1.0), Job("case4", "pid", "paper", time_limit=1.0)]
     seen = []
     rows = runner.run_batch(jobs, tmp_path, on_result=lambda job, res: seen.append(job.name))
-    assert seen == ["nominal_pid_paper", "case4_pid_paper"]
+    assert seen == ["nominal_seed0_T1s_pid_paper", "case4_seed0_T1s_pid_paper"]
     assert [r["name"] for r in rows] == seen
     text = (tmp_path / "summary.csv").read_text().splitlines()
     assert text[0].startswith("name,task,controller,plant") and len(text) == 3

@@ -120,10 +120,14 @@ def _json_default(v):
 
 
 class EpisodeRecorder:
-    """Preallocated per-step storage of a log's rows, grown if an episode runs longer than planned.
+    """Per-step storage of a log's rows, grown by half (at least :attr:`CHUNK` rows) when full.
 
-    The controller's diagnostics are named floats; the names of the first row become columns.
+    Memory follows the steps actually recorded, not the horizon: a 1e6 s horizon interrupted after
+    a minute holds a few thousand rows. The controller's diagnostics are named floats; the names of
+    the first row become columns.
     """
+
+    CHUNK = 4096  # rows (about 1 MB with the diagnostics): 82 s of simulated time at 20 ms
 
     def __init__(self, n_max: int, free: bool):
         self.columns = BASE_COLUMNS + (FREE_COLUMNS if free else ())
@@ -138,7 +142,7 @@ class EpisodeRecorder:
         return self._rows.shape[0]
 
     def _grow(self) -> None:
-        extra = max(16, self.n_max // 2)
+        extra = max(self.CHUNK, self.n_max // 2)  # amortized O(1) per row for hours of simulated time
         self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
         self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
 

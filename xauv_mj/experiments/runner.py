@@ -13,23 +13,30 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
+import inspect
 import io
 import json
 import math
+import numbers
 import os
+import re
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from dm_control.rl import control
 
 from xauv_mj import tasks
 from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.errors import check_fin_number
 from xauv_mj.experiments import render
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
 from xauv_mj.experiments.logs import EpisodeLog, EpisodeRecorder
+from xauv_mj.tasks.scenarios import check_time_limit
 from xauv_mj.vehicle.params import VehicleParams
 
 StepHook = Callable[[Any, int, Sequence[float]], None]
@@ -78,7 +85,7 @@ def run_episode(
     progress : a tqdm-like object; ``update(n)`` is called every ``progress_every`` steps.
     """
     if recorder is None:
-        recorder = EpisodeRecorder(planned_steps(env) + 1, env.task.free)
+        recorder = new_recorder(env)
     diagnostics = getattr(policy, "diagnostics", None)
     timestep = env.reset()
     k = 0
@@ -105,6 +112,11 @@ def planned_steps(env) -> int:
     return int(math.ceil(env.task.scenario.time_limit / env.control_timestep() - 1e-6)) + 1
 
 
+def new_recorder(env) -> EpisodeRecorder:
+    """An empty recorder for one episode of ``env``; it grows with the steps run, not the horizon."""
+    return EpisodeRecorder(min(planned_steps(env) + 1, EpisodeRecorder.CHUNK), env.task.free)
+
+
 # ----------------------------------------------------------------------------------------------
 # (task, controller, plant) triples.
 
@@ -124,14 +136,39 @@ class EpisodeResult:
         return self.log.meta
 
 
-def run_name(task: str, controller: str, plant: str, task_kwargs: Mapping | None = None) -> str:
-    """A file stem for one run, e.g. 'nominal_proposed_mujoco' or 'stuck_sweep_angle_deg-20_fin1_proposed_paper'."""
-    extra = "".join(
-        f"_{k}{v:+g}" if isinstance(v, float) else f"_{k}{v}"
-        for k, v in sorted((task_kwargs or {}).items())
-        if k not in ("time_limit", "random")
-    )
+def run_name(
+    task: str,
+    controller: str,
+    plant: str,
+    task_kwargs: Mapping | None = None,
+    seed: int | None = 0,
+    time_limit: float | None = None,
+) -> str:
+    """A file stem that identifies one run: task, every task option, seed, a set duration, controller, plant.
+
+    E.g. 'nominal_seed0_proposed_mujoco', 'random_start_seed2_T2s_proposed_paper' or
+    'stuck_sweep_angle_deg-20_fin1_seed0_proposed_paper'. ``random`` and ``time_limit`` in
+    ``task_kwargs`` are the seed and the duration.
+    """
+    options = dict(task_kwargs or {})
+    seed = options.pop("random", seed)
+    duration = options.pop("time_limit", None) if time_limit is None else time_limit
+    extra = "".join(f"_{k}{_name_value(v)}" for k, v in sorted(options.items()))
+    extra += f"_seed{_name_value(seed)}"
+    if duration is not None:
+        extra += f"_T{float(duration):g}s"
     return f"{task}{extra}_{controller}_{plant}"
+
+
+def _name_value(v) -> str:
+    """``v`` as a file-name-safe word: numbers and words as they read, anything else by a short hash."""
+    if isinstance(v, float):
+        return f"{v:+g}"
+    if v is None or isinstance(v, (bool, int, str)):
+        text = str(v)
+        if re.fullmatch(r"[A-Za-z0-9.+-]+", text):
+            return text
+    return "-" + hashlib.sha256(repr(v).encode()).hexdigest()[:8]
 
 
 def make_environment(
@@ -151,15 +188,34 @@ def make_environment(
     tasks.check_plant(plant)
     if task not in tasks.TASK_NAMES:
         raise ValueError(f"unknown task {task!r}; expected one of {list(tasks.TASK_NAMES)}")
+    check_seed(seed)
     kwargs = dict(task_kwargs or {})
     kwargs.setdefault("random", seed)
     if time_limit is not None:
-        if not (time_limit > 0 and math.isfinite(time_limit)):
-            raise ValueError(f"time limit must be positive and finite, got {time_limit!r}")
-        kwargs["time_limit"] = float(time_limit)
+        kwargs["time_limit"] = check_time_limit(time_limit)
     if params is not None:
         kwargs["params"] = params
-    return tasks.load(plant, task, task_kwargs=kwargs, environment_kwargs=dict(environment_kwargs or {}))
+    environment_kwargs = dict(environment_kwargs or {})
+    _check_keywords(
+        "environment_kwargs", environment_kwargs, control.Environment.__init__, ("physics", "task")
+    )
+    return tasks.load(plant, task, task_kwargs=kwargs, environment_kwargs=environment_kwargs)
+
+
+def check_seed(seed) -> None:
+    """ValueError naming ``seed`` unless it is None or a whole number 0..2**32-1 (NumPy's seed range)."""
+    if seed is None:
+        return
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**32:
+        raise ValueError(f"seed must be None or an integer 0..{2**32 - 1}, got {seed!r}")
+
+
+def _check_keywords(kind: str, given: Mapping, function: Callable, reserved: Sequence[str] = ()) -> None:
+    """ValueError naming the keywords of ``given`` that ``function`` does not take (or ``reserved`` ones)."""
+    accepted = set(inspect.signature(function).parameters) - {"self", *reserved}
+    unknown = sorted(set(given) - accepted)
+    if unknown:
+        raise ValueError(f"{kind} has unknown keyword(s) {unknown}; expected some of {sorted(accepted)}")
 
 
 def _check_run(controller: str, params: Any, control_options: Any) -> None:
@@ -174,6 +230,8 @@ def _check_run(controller: str, params: Any, control_options: Any) -> None:
 def _policy(env, controller: str, params, control_options, policy_kwargs) -> ControllerPolicy:
     """The controller policy for ``env``, designed with ``params`` and ``control_options`` if given."""
     kwargs = dict(policy_kwargs or {})
+    reserved = ("controller", "scenario", "trajectory", "free")
+    _check_keywords("policy_kwargs", kwargs, ControllerPolicy.__init__, reserved)
     if params is not None:
         kwargs["params"] = params
     if control_options is not None:
@@ -238,7 +296,9 @@ def run(
     video: Any = None,
     progress: bool | Any = False,
     policy_kwargs: Mapping | None = None,
+    environment_kwargs: Mapping | None = None,
     name: str | None = None,
+    on_partial: Callable[[Path], None] | None = None,
 ) -> EpisodeResult:
     """Run ``task`` with ``controller`` on ``plant`` and return its log and statistics.
 
@@ -257,19 +317,30 @@ def run(
     video : ``None``, ``True`` or :class:`xauv_mj.experiments.render.VideoOptions`; needs ``out_dir``.
     progress : True for a tqdm bar on stderr, or a tqdm-like object to update.
     policy_kwargs : more keywords of :class:`~xauv_mj.control.policy.ControllerPolicy`.
+    environment_kwargs : more keywords of ``control.Environment`` (e.g. ``n_sub_steps``).
+    name : the file stem in ``out_dir`` (default :func:`run_name` of this run).
+    on_partial : called with the path of the ``.partial.npz`` an interrupted episode leaves.
+
+    Bad values (an unknown name or keyword, a seed or time limit out of range) raise ValueError.
     """
     _check_run(controller, params, control_options)
     env = make_environment(
-        task, plant, seed=seed, time_limit=time_limit, params=params, task_kwargs=task_kwargs
+        task,
+        plant,
+        seed=seed,
+        time_limit=time_limit,
+        params=params,
+        task_kwargs=task_kwargs,
+        environment_kwargs=environment_kwargs,
     )
     out = ensure_writable_dir(out_dir) if out_dir is not None else None
     if video and out is None:
         raise ValueError("a video needs an output folder (out_dir)")
     policy = _policy(env, controller, params, control_options, policy_kwargs)
-    stem = name or run_name(task, controller, plant, task_kwargs)
+    stem = name or run_name(task, controller, plant, task_kwargs, seed, time_limit)
     meta = _episode_meta(env, task, controller, plant, seed, task_kwargs)
     recording = _open_video(env, video, out / f"{stem}.mp4", controller, plant) if video else None
-    recorder = EpisodeRecorder(planned_steps(env) + 1, env.task.free)
+    recorder = new_recorder(env)
     bar, own_bar = _progress_bar(progress, env, stem)
     t0 = time.perf_counter()
     try:
@@ -278,7 +349,9 @@ def run(
     except BaseException as exc:
         if out is not None and recorder.n > 0:
             meta.update(complete=False, error=f"{type(exc).__name__}: {exc}")
-            EpisodeLog(recorder.arrays(), meta).save(out / f"{stem}.partial.npz")
+            partial = EpisodeLog(recorder.arrays(), meta).save(out / f"{stem}.partial.npz")
+            if on_partial is not None:
+                on_partial(partial)
         if recording is not None:
             recording.close()
         raise
@@ -322,7 +395,9 @@ class Job:
 
     @property
     def name(self) -> str:
-        return run_name(self.task, self.controller, self.plant, dict(self.task_kwargs))
+        return run_name(
+            self.task, self.controller, self.plant, dict(self.task_kwargs), self.seed, self.time_limit
+        )
 
 
 SUMMARY_FIELDS = (
@@ -353,12 +428,13 @@ def run_batch(
     video: Any = None,
     summary_name: str | None = "summary.csv",
     on_result: Callable[[Job, EpisodeResult], None] | None = None,
+    on_partial: Callable[[Path], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Run ``jobs`` one after another, saving each log and rewriting the summary CSV after each.
 
     With ``skip_done`` a job whose ``.npz`` already exists is read back instead of rerun, so an
     interrupted batch resumes where it stopped. ``video`` is passed to :func:`run`; with
-    ``summary_name`` None no summary is written.
+    ``summary_name`` None no summary is written; ``on_partial`` is passed to :func:`run`.
     """
     out = ensure_writable_dir(out_dir)
     rows: list[dict[str, Any]] = []
@@ -380,6 +456,7 @@ def run_batch(
                 video=video,
                 progress=progress,
                 name=job.name,
+                on_partial=on_partial,
             )
             if on_result is not None:
                 on_result(job, res)
@@ -425,9 +502,10 @@ def sweep_jobs(
     time_limit: float | None = None,
     seed: int | None = 0,
 ) -> list[Job]:
-    """The stuck-angle sweep of Fig. 18 as batch jobs."""
+    """The stuck-angle sweep of Fig. 18 as batch jobs; ValueError naming a fin that is not 1..4."""
     angles = tasks.SWEEP_ANGLES_DEG if angles_deg is None else angles_deg
+    fin = check_fin_number(fin)
     return [
-        Job("stuck_sweep", controller, plant, (("angle_deg", float(a)), ("fin", int(fin))), seed, time_limit)
+        Job("stuck_sweep", controller, plant, (("angle_deg", float(a)), ("fin", fin)), seed, time_limit)
         for a in angles
     ]
