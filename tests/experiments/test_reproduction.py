@@ -60,7 +60,8 @@ def test_claims_are_computed_from_the_runs(quick, tmp_path):
     key = Run(scenarios["nominal"], "pid", "paper").key
     cached = sorted((out / "cache").glob(f"{key}_*.npz"))
     assert len(cached) == 1
-    results = {p.name.rsplit("_", 1)[0]: load_log(p) for p in (out / "cache").glob("*.npz")}
+    stems = [p.stem.rsplit("_", 1) for p in (out / "cache").glob("*.npz")]
+    results = {k: load_log(out / "cache" / f"{k}_{v}.npz", k, v) for k, v in stems}
     before = {c.text: c.confirmed for c in claims(results, scenarios)}
     doctored = dict(results[key])
     doctored["error"] = np.asarray(doctored["error"]) * 1e-3  # PID now tracks a thousand times better
@@ -111,3 +112,43 @@ def test_code_version_hashes_the_simulation_code_only():
     assert any(n.startswith("tasks/") for n in names) and any(n.startswith("models/") for n in names)
     # The report, figure and claims code only read the logs: editing them keeps the cache.
     assert not any("report" in n or "figures" in n or "claims" in n or "cli" in n for n in names)
+
+
+_REPRODUCE_PAPER = (
+    "import sys; from xauv_mj.experiments.reproduction import reproduce; "
+    "reproduce(sys.argv[1], jobs=1, quick=True, plants=('paper',), progress=False)"
+)
+
+
+def test_two_concurrent_reproductions_leave_a_consistent_cache_and_report(quick, tmp_path, capfd):
+    """Both write the same three episodes and every figure and report file at once; neither fails."""
+    import shutil
+    import subprocess
+    import sys
+
+    out, _ = quick
+    (tmp_path / "cache").mkdir()
+    entries = sorted((out / "cache").glob("paper_*.npz")) + sorted((out / "cache").glob("errata_*.json"))
+    for f in entries:
+        shutil.copy(f, tmp_path / "cache" / f.name)
+    for f in sorted((tmp_path / "cache").glob("paper_proposed_*.npz"))[:3]:
+        f.unlink()  # both processes compute these and write them concurrently
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _REPRODUCE_PAPER, str(tmp_path)], stderr=subprocess.PIPE, text=True
+        )
+        for _ in range(2)
+    ]
+    errors = [p.communicate(timeout=120)[1] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errors
+    assert errors == ["", ""]  # no warning: nobody read a half-written entry
+    assert sorted(p.name for p in tmp_path.rglob("*tmp*")) == []
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == sorted(f.name for f in entries)
+    claims_after = json.loads((tmp_path / "claims.json").read_text())
+    report_after = (tmp_path / "REPORT.md").read_text()
+    again = reproduce(tmp_path, jobs=1, quick=True, plants=("paper",), progress=False)
+    assert again["ran"] == 0 and capfd.readouterr().err == ""  # every entry is whole and valid
+    assert json.loads((tmp_path / "claims.json").read_text()) == claims_after
+    # The report is the one these entries give: only its header (wall time, episodes run) differs.
+    body = "## Claims of Section 4"
+    assert report_after.split(body, 1)[1] == again["text"].split(body, 1)[1]

@@ -109,7 +109,12 @@ def run_episode(
 
 def planned_steps(env) -> int:
     """Control steps of one episode of ``env`` (its time limit over its control timestep)."""
-    return int(math.ceil(env.task.scenario.time_limit / env.control_timestep() - 1e-6)) + 1
+    return episode_rows(env.task.scenario.time_limit, env.control_timestep())
+
+
+def episode_rows(time_limit: float, control_timestep: float) -> int:
+    """Rows of the log of a complete episode: the start and every control step to ``time_limit`` (s)."""
+    return int(math.ceil(time_limit / control_timestep - 1e-6)) + 1
 
 
 def new_recorder(env) -> EpisodeRecorder:

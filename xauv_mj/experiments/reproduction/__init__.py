@@ -17,12 +17,13 @@ import time
 from collections.abc import Sequence
 
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
-from xauv_mj.experiments.reproduction.cache import cache_path, cached_json, code_version, run_episodes
+from xauv_mj.experiments.reproduction.cache import cached_json, code_version, run_episodes
 from xauv_mj.experiments.reproduction.claims import claims
 from xauv_mj.experiments.reproduction.report import write_report
 from xauv_mj.experiments.reproduction.scenarios import (
     PLANTS,
     QUICK_TIME_LIMIT,
+    check_errata,
     episode,
     errata_effects,
     paper_runs,
@@ -58,13 +59,13 @@ def reproduce(
     scenarios = paper_scenarios(quick)
     runs = paper_runs(scenarios, plants)
     version = code_version()
-    ran = sum(not cache_path(out / "cache", r, version).exists() for r in runs)
-    results = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
+    results, ran = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
     t_runs = time.perf_counter() - t0
     figures = make_figures(results, scenarios, out / "figures", plants)
     horizon = scenarios["nominal"].time_limit
+    key = f"errata_T{horizon:.0f}"
     errata = cached_json(
-        out / "cache" / f"errata_T{horizon:.0f}_{version}.json", lambda: errata_effects(horizon)
+        out / "cache" / f"{key}_{version}.json", key, version, lambda: errata_effects(horizon), check_errata
     )
     wall = time.perf_counter() - t0
     meta = {

@@ -9,7 +9,9 @@ readings are runs of :func:`xauv_mj.experiments.runner.run` on the paper plant w
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,6 +20,7 @@ from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
+from xauv_mj.experiments.logs import BASE_COLUMNS, FIN_COLUMNS
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import SWEEP_ANGLES_DEG, Scenario, scenario, stuck_sweep
 from xauv_mj.vehicle.params import VehicleParams
@@ -109,10 +112,26 @@ def episode(run: Run) -> dict[str, np.ndarray]:
     log = dict(runner.run_episode(env, policy))
     for name in _HORIZONTAL:
         log.setdefault(name, np.zeros_like(log["t"]))
-    for name, value in log.items():
-        if np.issubdtype(np.asarray(value).dtype, np.floating) and not np.all(np.isfinite(value)):
-            raise ValueError(f"episode {run.key} logged non-finite values in {name!r}")
+    check_episode_log(run, log)
     return log
+
+
+def check_episode_log(run: Run, log: dict[str, np.ndarray]) -> None:
+    """ValueError saying what is wrong unless ``log`` is a whole, finite log of ``run``.
+
+    Whole: every column of :data:`~xauv_mj.experiments.logs.BASE_COLUMNS`, the fin angles and the
+    horizontal columns, each with one row per control step of ``run``'s horizon; finite: every value.
+    """
+    rows = runner.episode_rows(run.scenario.time_limit, tasks.CONTROL_TIMESTEP)
+    missing = [c for c in (*BASE_COLUMNS, *FIN_COLUMNS, *_HORIZONTAL) if c not in log]
+    if missing:
+        raise ValueError(f"the log of {run.key} lacks the column(s) {missing}")
+    for name, value in log.items():
+        value = np.asarray(value)
+        if value.shape[:1] != (rows,) or (name in FIN_COLUMNS and value.shape != (rows, 4)):
+            raise ValueError(f"column {name!r} of {run.key} has shape {value.shape}, expected {rows} rows")
+        if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
+            raise ValueError(f"column {name!r} of {run.key} holds non-finite or non-numeric values")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,3 +192,23 @@ def errata_effects(time_limit: float) -> list[dict[str, float | str | None]]:
             }
         )
     return rows
+
+
+def check_errata(rows: Any) -> None:
+    """ValueError saying what is wrong unless ``rows`` is a whole, finite :func:`errata_effects` result."""
+    labels = [r.label for r in ERRATA_READINGS]
+    if (
+        not isinstance(rows, list)
+        or [r.get("reading") if isinstance(r, dict) else None for r in rows] != labels
+    ):
+        raise ValueError(f"the errata rows are not one per reading of ERRATA_READINGS: {rows!r:.200}")
+    for row in rows:
+        numbers = [row.get(k) for k in ("AVE", "MAX", "final_error")]
+        if isinstance(row.get("diverged"), str):
+            ok = all(v is None for v in numbers)
+        else:
+            ok = row.get("diverged", "") is None and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in numbers
+            )
+        if not ok:
+            raise ValueError(f"the errata row {row!r} is neither finite statistics nor a divergence")

@@ -1,0 +1,126 @@
+"""The reproduction's cache: a bad entry is recomputed with one warning line naming it; writers never collide."""
+
+import json
+
+import numpy as np
+import pytest
+
+from xauv_mj.experiments.reproduction import cache
+from xauv_mj.experiments.reproduction.scenarios import Run, check_errata, episode
+from xauv_mj.tasks.scenarios import scenario
+
+RUN = Run(scenario("nominal").with_time_limit(1.0), "pid", "paper")  # 51 rows, a few ms to run
+
+
+@pytest.fixture
+def cached(tmp_path):
+    """A cache folder holding RUN's valid entry, and that entry's path."""
+    results, ran = cache.run_episodes([RUN], episode, tmp_path, progress=False)
+    assert ran == 1
+    return tmp_path, cache.cache_path(tmp_path, RUN, cache.code_version()), results[RUN.key]
+
+
+def _damage_truncate(path):
+    path.write_bytes(path.read_bytes()[:100])
+
+
+def _damage_empty(path):
+    path.write_bytes(b"")
+
+
+def _damage_overwrite(path):
+    path.write_bytes(b"not a zip file at all " * 50)
+
+
+def _damage_pickled(path):
+    np.save(path.open("wb"), np.array([{"a": 1}], dtype=object), allow_pickle=True)
+
+
+def _resave(path, change):
+    with np.load(path) as f:
+        data = {k: f[k] for k in f.files}
+    change(data)
+    np.savez_compressed(path.open("wb"), **data)
+
+
+def _damage_nan(path):
+    def put_nan(data):
+        data["error"] = data["error"].copy()
+        data["error"][30] = np.nan
+
+    _resave(path, put_nan)
+
+
+def _damage_short(path):
+    _resave(path, lambda data: data.update({k: v[:-1] for k, v in data.items() if v.ndim}))
+
+
+def _damage_no_column(path):
+    _resave(path, lambda data: data.pop("e_z"))
+
+
+def _damage_other_key(path):
+    _resave(path, lambda data: data.update(cache_entry=np.array(json.dumps({"key": "x", "version": "y"}))))
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        _damage_truncate,
+        _damage_empty,
+        _damage_overwrite,
+        _damage_pickled,
+        _damage_nan,
+        _damage_short,
+        _damage_no_column,
+        _damage_other_key,
+    ],
+)
+def test_a_bad_episode_entry_is_recomputed_with_one_warning_naming_it(cached, damage, capsys):
+    folder, path, good = cached
+    damage(path)
+    capsys.readouterr()
+    results, ran = cache.run_episodes([RUN], episode, folder, progress=False)
+    err = capsys.readouterr().err
+    assert ran == 1
+    assert err.count("\n") == 1 and str(path) in err and "warning" in err
+    for k, v in good.items():
+        np.testing.assert_array_equal(results[RUN.key][k], v, err_msg=k)
+    # The entry is whole again: the next run reads it silently.
+    again, ran = cache.run_episodes([RUN], episode, folder, progress=False)
+    assert ran == 0 and capsys.readouterr().err == ""
+    np.testing.assert_array_equal(again[RUN.key]["error"], good["error"])
+
+
+def _errata_row(label, ave=0.01):
+    return {"reading": label, "AVE": ave, "MAX": 0.02, "final_error": 0.0, "diverged": None}
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        "",
+        "{not json",
+        json.dumps({"cache_entry": {"key": "errata_T60", "version": "other"}, "value": []}),
+        "NaN",  # valid JSON for Python, holding NaN
+        "nan-rows",
+    ],
+)
+def test_a_bad_errata_entry_is_recomputed_with_one_warning_naming_it(tmp_path, content, capsys):
+    from xauv_mj.experiments.reproduction.scenarios import ERRATA_READINGS
+
+    good = [_errata_row(r.label) for r in ERRATA_READINGS]
+    path = tmp_path / "errata_T60_v1.json"
+    if content == "nan-rows":
+        rows = [dict(r) for r in good]
+        rows[3]["AVE"] = float("nan")
+        content = json.dumps({"cache_entry": {"key": "errata_T60", "version": "v1"}, "value": rows})
+    path.write_text(content)
+    value = cache.cached_json(path, "errata_T60", "v1", lambda: good, check_errata)
+    err = capsys.readouterr().err
+    assert value == good
+    assert err.count("\n") == 1 and str(path) in err
+    assert (
+        cache.cached_json(path, "errata_T60", "v1", lambda: pytest.fail("recomputed"), check_errata) == good
+    )
+    assert capsys.readouterr().err == ""
