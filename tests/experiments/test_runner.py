@@ -150,3 +150,62 @@ def test_unwritable_output_folder_is_named(tmp_path):
     blocker.write_text("x")
     with pytest.raises(ValueError, match="cannot be created|not a writable folder"):
         runner.run("nominal", "pid", "paper", time_limit=1.0, out_dir=blocker / "sub")
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"time_limit": "5"}, "time_limit must be a finite number, got '5'"),
+        ({"time_limit": 1e308}, "time_limit must be in (0, 1e+07] s, got 1e+308"),
+        ({"seed": "a"}, "seed must be None or an integer 0..4294967295, got 'a'"),
+        ({"seed": -1}, "got -1"),
+        ({"policy_kwargs": {"gain": 2.0}}, "policy_kwargs has unknown keyword(s) ['gain']"),
+        ({"policy_kwargs": {"scenario": None}}, "policy_kwargs has unknown keyword(s) ['scenario']"),
+        ({"environment_kwargs": {"dt": 0.1}}, "environment_kwargs has unknown keyword(s) ['dt']"),
+    ],
+)
+def test_run_rejects_bad_values_with_a_value_error_naming_them(kwargs, message, tmp_path):
+    with pytest.raises(ValueError) as info:
+        runner.run("nominal", "pid", "paper", **{"time_limit": 0.2, "out_dir": tmp_path, **kwargs})
+    assert message in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_jobs_reject_a_fractional_fin():
+    with pytest.raises(ValueError, match=r"fin number must be an integer 1\.\.4, got 1\.5"):
+        runner.sweep_jobs(plant="paper", fin=1.5)
+
+
+def test_run_names_identify_seed_duration_and_every_task_option():
+    assert runner.run_name("nominal", "pid", "paper") == "nominal_seed0_pid_paper"
+    assert runner.run_name("random_start", "pid", "paper", seed=2, time_limit=2.0) == (
+        "random_start_seed2_T2s_pid_paper"
+    )
+    name = runner.run_name("stuck_sweep", "proposed", "mujoco", {"angle_deg": -20.0, "fin": 3}, None)
+    assert name == "stuck_sweep_angle_deg-20_fin3_seedNone_proposed_mujoco"
+    # task_kwargs' own random and time_limit are the seed and the duration; odd values are hashed.
+    assert runner.run_name("nominal", "pid", "paper", {"random": 5, "time_limit": 9.5}) == (
+        "nominal_seed5_T9.5s_pid_paper"
+    )
+    odd = runner.run_name("nominal", "pid", "paper", {"trajectory": object()})
+    assert odd.startswith("nominal_trajectory-") and "/" not in odd and " " not in odd
+    assert Job("nominal", "pid", "paper", seed=1).name != Job("nominal", "pid", "paper", seed=2).name
+
+
+def test_a_long_horizon_allocates_for_the_steps_run_not_for_the_horizon():
+    """A 1e6 s horizon (5e7 steps, 15 GB preallocated before) interrupted after 5000 steps."""
+    env = runner.make_environment("nominal", "paper", time_limit=1e6)
+    policy = runner.ControllerPolicy.for_environment(env, "pid")
+    recorder = runner.new_recorder(env)
+    assert recorder.n_max == 4096
+
+    def stop(env, k, row):
+        if k == 5000:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_episode(env, policy, recorder=recorder, on_step=stop)
+    assert recorder.n == 5001 and recorder.n_max == 8192  # grown once, by one chunk
+    log = recorder.arrays()
+    assert log["t"][-1] == pytest.approx(5000 * CONTROL_TIMESTEP, abs=1e-9)
+    assert np.all(np.isfinite(log["error"]))

@@ -298,3 +298,41 @@ def test_params_reach_the_plant_and_the_task(plant):
     assert env.action_spec().maximum[0] == 5.0
     with pytest.raises(ValueError, match="params must be a VehicleParams"):
         tasks.load(plant, "nominal", task_kwargs={"params": "REMUS"})
+
+
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("disturbance_case", True, "disturbance_case must be an integer 0..3, got True"),
+        ("disturbance_case", 4, "got 4"),
+        ("steady_state_start", math.nan, "steady_state_start must be finite, got nan"),
+        ("steady_state_start", -1.0, "steady_state_start must be >= 0 s, got -1.0"),
+        ("xi", math.nan, "xi must be finite, got nan"),
+        ("xi", 1.5, "xi must be in [0, 1], got 1.5"),
+        ("xi", "0.5", "xi must be a finite number, got '0.5'"),
+        ("time_limit", 1e308, "time_limit must be in (0, 1e+07] s, got 1e+308"),
+        ("time_limit", "5", "time_limit must be a finite number, got '5'"),
+        ("initial_state", (0.0,) * 5, "initial_state must be 6 finite numbers"),
+        ("initial_state", (0.0, 7.0, 0.0, math.inf, 0.0, 0.0), "initial_state must be finite, got inf"),
+        ("stuck_fins", ((1.5, 0.0),), "fin number must be an integer 1..4, got 1.5"),
+        ("stuck_fins", ((1, 0.6),), "stuck angle of fin 1 is 0.6 rad"),
+        ("stuck_fins", ((1, 0.0), (1, 0.1)), "fin 1 is stuck twice"),
+        ("randomize_initial_state", 1, "randomize_initial_state must be True or False, got 1"),
+        ("description", None, "description must be a string, got None"),
+    ],
+)
+def test_scenario_rejects_every_field_out_of_range(field, value, message):
+    from xauv_mj.tasks.scenarios import Scenario
+
+    kwargs = {"name": "s", "description": "a scenario", field: value}
+    with pytest.raises(ValueError) as info:
+        Scenario(**kwargs)
+    assert message in str(info.value)
+
+
+def test_stuck_sweep_rejects_a_fractional_fin():
+    with pytest.raises(ValueError, match=r"fin number must be an integer 1\.\.4, got 1\.5"):
+        tasks.load("paper", "stuck_sweep", task_kwargs={"fin": 1.5, "time_limit": _SHORT})
+    # A whole fin number still works, as an int or a NumPy integer.
+    env = tasks.load("paper", "stuck_sweep", task_kwargs={"fin": np.int64(2), "time_limit": _SHORT})
+    assert env.task.scenario.stuck_fins == ((2, 0.0),)
