@@ -1,7 +1,11 @@
 """The xauv command: exit codes, messages, files."""
 
+import os
+import select
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -229,3 +233,127 @@ def test_a_plugin_module_adds_its_subcommand(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "xauv_mj.experiments.reproduction", fake)
     assert cli.main(["reproduce"]) == 0
     assert "reproduced" in capsys.readouterr().out
+
+
+def _xauv(*argv, **kwargs):
+    """``python -m xauv_mj.cli ARGV`` as a child process (outside the checkout, see above)."""
+    return subprocess.Popen([sys.executable, "-m", "xauv_mj.cli", *argv], text=True, **kwargs)
+
+
+@pytest.mark.parametrize("signum,code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
+def test_a_stop_signal_keeps_the_partial_log_says_where_and_exits_128_plus_signal(tmp_path, signum, code):
+    proc = _xauv(
+        "run", "nominal", "--plant", "paper", "--duration", "10000", "--out", str(tmp_path),
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, cwd=tmp_path,
+    )  # fmt: skip
+    # The progress bar's first output comes once the handlers are in place and the episode runs.
+    ready, _, _ = select.select([proc.stderr], [], [], 60)
+    assert ready, "no progress bar within 60 s"
+    time.sleep(1.0)
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == code, err
+    partial = tmp_path / "nominal_seed0_T10000s_proposed_paper.partial.npz"
+    assert f"the episode in progress is kept in {partial}" in err
+    assert f"interrupted ({signal.Signals(signum).name})" in err and "Traceback" not in err
+    log = EpisodeLog.load(partial)
+    assert log.n_steps > 10 and log.meta["complete"] is False and log.meta["seed"] == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == [partial.name]
+
+
+def test_main_restores_the_signal_handlers_it_found(tmp_path):
+    def mine(signum, frame):
+        pass
+
+    previous = {s: signal.signal(s, mine) for s in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        seen = {}
+
+        def spy(args):
+            seen.update({s: signal.getsignal(s) for s in previous})
+            return 0
+
+        parser = cli.build_parser()
+        args = parser.parse_args(["list"])
+        args.func = spy
+        with cli._stop_signals_interrupt():
+            assert cli._run_command(args) == 0
+        assert all(h is not mine for h in seen.values())  # in force while the command ran
+        assert cli.main(["list"]) == 0
+        assert all(signal.getsignal(s) is mine for s in previous)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def test_a_closed_stdout_is_quiet_and_exits_141(tmp_path):
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # like `xauv list | head -1` once head has gone
+    proc = _xauv("list", stdout=write_end, stderr=subprocess.PIPE, cwd=tmp_path)
+    os.close(write_end)
+    _, err = proc.communicate(timeout=60)
+    assert (proc.returncode, err) == (141, "")
+
+
+def _run(tmp_path, *extra):
+    return cli.main(["run", *extra, "--plant", "paper", "--out", str(tmp_path), "--no-progress"])
+
+
+def test_runs_with_other_seeds_leave_their_own_files(tmp_path, capsys):
+    assert _run(tmp_path, "random_start", "--seed", "1", "--duration", "0.2") == 0
+    assert _run(tmp_path, "random_start", "--seed", "2", "--duration", "0.2") == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == [f"random_start_seed{s}_T0.2s_proposed_paper.npz" for s in (1, 2)]
+    logs = [EpisodeLog.load(tmp_path / n) for n in names]
+    assert [log.meta["seed"] for log in logs] == [1, 2]
+    assert logs[0]["z"][0] != logs[1]["z"][0]  # two random starts, not one file twice
+
+
+def test_a_short_run_keeps_the_partial_log_of_another_run(tmp_path, monkeypatch, capsys):
+    from xauv_mj.experiments import runner
+
+    def interrupt(env, k, row):
+        if k == 20:
+            raise KeyboardInterrupt
+
+    original = runner.run_episode
+    monkeypatch.setattr(
+        runner, "run_episode", lambda env, policy, **kw: original(env, policy, **{**kw, "on_step": interrupt})
+    )
+    assert _run(tmp_path, "nominal") == 130  # the default 150 s run, interrupted
+    partial = tmp_path / "nominal_seed0_proposed_paper.partial.npz"
+    assert f"kept in {partial}" in capsys.readouterr().err
+    monkeypatch.setattr(runner, "run_episode", original)
+    assert _run(tmp_path, "nominal", "--duration", "2") == 0
+    assert EpisodeLog.load(partial).n_steps == 21
+    assert (tmp_path / "nominal_seed0_T2s_proposed_paper.npz").exists()
+
+
+@pytest.mark.parametrize(
+    "extra,message",
+    [
+        (["--seed", "-1"], "argument --seed: seed must be None or an integer 0..4294967295, got -1"),
+        (["--seed", "x"], "argument --seed: expected a whole number, got 'x'"),
+        (["--duration", "1e308"], "argument --duration: time_limit must be in (0, 1e+07] s, got 1e+308"),
+    ],
+)
+def test_bad_values_exit_2_naming_the_option_and_value(tmp_path, extra, message, capsys):
+    assert _run(tmp_path, "nominal", *extra) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_empty_out_is_a_usage_error(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["run", "nominal", "--plant", "paper", "--duration", "0.2", "--out", ""]) == 2
+    assert "argument --out: expected a folder name, got ''" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_target_that_is_a_folder_exits_1_naming_it(tmp_path, capsys):
+    target = tmp_path / "nominal_seed0_T0.2s_proposed_paper.npz"
+    target.mkdir()
+    assert _run(tmp_path, "nominal", "--duration", "0.2") == 1
+    err = capsys.readouterr().err
+    assert str(target) in err and "Is a directory" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]  # no temporary left
