@@ -124,3 +124,45 @@ def test_a_bad_errata_entry_is_recomputed_with_one_warning_naming_it(tmp_path, c
         cache.cached_json(path, "errata_T60", "v1", lambda: pytest.fail("recomputed"), check_errata) == good
     )
     assert capsys.readouterr().err == ""
+
+
+def test_an_entry_that_cannot_be_replaced_exits_1_naming_it(tmp_path, capsys):
+    """A folder where the first episode's entry belongs: warned about, recomputed, then unwritable."""
+    from xauv_mj import cli
+    from xauv_mj.experiments.reproduction.scenarios import paper_runs, paper_scenarios
+
+    first = paper_runs(paper_scenarios(quick=True), ("paper",))[0]
+    blocker = cache.cache_path(tmp_path / "cache", first, cache.code_version())
+    (blocker / "inside").mkdir(parents=True)
+    argv = ["reproduce", "--quick", "--plant", "paper", "--jobs", "1", "--out", str(tmp_path)]
+    assert cli.main(argv) == 1
+    err = capsys.readouterr().err
+    assert f"xauv: warning: recomputing a bad cache entry: {blocker} does not decode" in err
+    assert "xauv: error: [Errno 21] Is a directory" in err and f"-> '{blocker}'" in err
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == [blocker.name]  # no temporary left
+
+
+def test_writers_and_readers_of_one_key_never_collide(cached):
+    """Four threads rewrite one entry 100 times each while the main thread reads it back 200 times."""
+    import threading
+
+    folder, path, good = cached
+    version = cache.code_version()
+    failures = []
+
+    def write():
+        try:
+            for _ in range(100):
+                cache.save_log(path, good, RUN.key, version)
+        except Exception as e:  # a shared temporary name shows as FileNotFoundError here
+            failures.append(e)
+
+    threads = [threading.Thread(target=write) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for _ in range(200):
+        np.testing.assert_array_equal(cache.load_log(path, RUN.key, version)["error"], good["error"])
+    for t in threads:
+        t.join()
+    assert failures == []
+    assert sorted(p.name for p in folder.iterdir()) == [path.name]

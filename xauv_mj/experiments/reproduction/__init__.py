@@ -68,8 +68,11 @@ def reproduce(
         out / "cache" / f"{key}_{version}.json", key, version, lambda: errata_effects(horizon), check_errata
     )
     wall = time.perf_counter() - t0
+    command = f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else "")
+    if tuple(plants) != PLANTS:
+        command += "".join(f" --plant {p}" for p in plants)
     meta = {
-        "command": f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else ""),
+        "command": command,
         "horizon": f"{horizon:.0f} s" + (" (quick)" if quick else ""),
         "episodes": f"{len(runs)} on {len(plants)} plants",
         "code version": version,
@@ -102,11 +105,19 @@ def add_subcommand(subparsers) -> None:
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TIME_LIMIT:.0f} s horizon and coarse sweeps (CI)"
     )
+    p.add_argument(
+        "--plant",
+        action="append",
+        dest="plants",
+        metavar="PLANT",
+        help=f"a plant to run ({', '.join(PLANTS)}; repeat for more; default all, 'paper' always)",
+    )
     p.set_defaults(func=_cli)
 
 
 def _cli(args) -> int:
-    result = reproduce(args.out, jobs=args.jobs, quick=args.quick)
+    plants = PLANTS if args.plants is None else tuple(dict.fromkeys(["paper", *args.plants]))
+    result = reproduce(args.out, jobs=args.jobs, quick=args.quick, plants=plants)
     verdicts = [c["confirmed"] for c in json.loads((pathlib.Path(args.out) / "claims.json").read_text())]
     print(
         f"{result['episodes']} episodes ({result['ran']} run, the rest cached) in {result['wall_time']:.1f} s"
