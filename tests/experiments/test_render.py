@@ -106,7 +106,7 @@ def test_episode_mp4_is_written_and_decodes_with_the_expected_frames(tmp_path, p
     assert frames.shape == (5, 64, 96, 3)
     assert frames.std() > 5.0
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        [f"case5_proposed_{plant}.npz", f"case5_proposed_{plant}.mp4"]
+        [f"case5_seed0_T0.4s_proposed_{plant}.npz", f"case5_seed0_T0.4s_proposed_{plant}.mp4"]
     )
 
 
@@ -141,7 +141,7 @@ def test_an_interrupted_video_leaves_no_partial_mp4(tmp_path, monkeypatch):
             out_dir=tmp_path,
             video=render.VideoOptions(width=64, height=48, fps=50.0, speedup=1.0),
         )
-    assert [p.name for p in tmp_path.iterdir()] == ["nominal_pid_paper.partial.npz"]
+    assert [p.name for p in tmp_path.iterdir()] == ["nominal_seed0_T1s_pid_paper.partial.npz"]
 
 
 def test_gl_backend_falls_back_when_the_requested_one_is_missing(monkeypatch):
