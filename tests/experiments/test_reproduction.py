@@ -152,3 +152,12 @@ def test_two_concurrent_reproductions_leave_a_consistent_cache_and_report(quick,
     # The report is the one these entries give: only its header (wall time, episodes run) differs.
     body = "## Claims of Section 4"
     assert report_after.split(body, 1)[1] == again["text"].split(body, 1)[1]
+
+
+def test_an_empty_out_is_a_usage_error(tmp_path, monkeypatch, capsys):
+    from xauv_mj import cli
+
+    monkeypatch.chdir(tmp_path)  # Path("") is the current folder: nothing may land there
+    assert cli.main(["reproduce", "--quick", "--out", ""]) == 2
+    assert "output folder must be a name, got ''" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

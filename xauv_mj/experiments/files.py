@@ -55,7 +55,9 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 
 
 def ensure_writable_dir(path: str | os.PathLike) -> Path:
-    """Create folder ``path`` if needed; ValueError naming it if it cannot hold new files."""
+    """Create folder ``path`` if needed; ValueError naming it if it is empty or cannot hold new files."""
+    if not str(path).strip():  # Path("") would quietly be the current folder
+        raise ValueError(f"output folder must be a name, got {str(path)!r}")
     path = Path(path)
     try:
         path.mkdir(parents=True, exist_ok=True)

@@ -354,9 +354,7 @@ def run(
     except BaseException as exc:
         if out is not None and recorder.n > 0:
             meta.update(complete=False, error=f"{type(exc).__name__}: {exc}")
-            partial = EpisodeLog(recorder.arrays(), meta).save(out / f"{stem}.partial.npz")
-            if on_partial is not None:
-                on_partial(partial)
+            _save_partial(EpisodeLog(recorder.arrays(), meta), out / f"{stem}.partial.npz", on_partial)
         if recording is not None:
             recording.close()
         raise
@@ -364,6 +362,13 @@ def run(
         if own_bar:
             bar.close()
     return _finish(log, meta, time.perf_counter() - t0, out, stem, recording)
+
+
+def _save_partial(log: EpisodeLog, path: Path, on_partial: Callable[[Path], None] | None) -> None:
+    """Save the rows an interrupted episode had at ``path`` and tell ``on_partial`` where they are."""
+    log.save(path)
+    if on_partial is not None:
+        on_partial(path)
 
 
 def _finish(
