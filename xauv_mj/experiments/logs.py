@@ -127,7 +127,7 @@ class EpisodeRecorder:
     the first row become columns.
     """
 
-    CHUNK = 4096  # rows (about 1 MB with the diagnostics): 82 s of simulated time at 20 ms
+    CHUNK = 4096  # rows (1-2 MB with the diagnostics): 82 s of simulated time at 20 ms per step
 
     def __init__(self, n_max: int, free: bool):
         self.columns = BASE_COLUMNS + (FREE_COLUMNS if free else ())
