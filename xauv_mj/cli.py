@@ -28,7 +28,7 @@ from xauv_mj import tasks
 from xauv_mj.control.controllers import CONTROLLERS
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
-from xauv_mj.experiments.files import ensure_writable_dir
+from xauv_mj.experiments.files import check_folder_name, ensure_writable_dir
 from xauv_mj.experiments.render import VideoOptions
 from xauv_mj.tasks.scenarios import STEADY_STATE_START, check_time_limit
 
@@ -75,6 +75,7 @@ def _stop_signals_interrupt() -> Iterator[None]:
 
 
 def _seed(text: str) -> int:
+    """The --seed value: a whole number NumPy accepts as a seed."""
     try:
         v = int(text)
     except ValueError:
@@ -87,6 +88,7 @@ def _seed(text: str) -> int:
 
 
 def _duration(text: str) -> float:
+    """The --duration value (s): a positive horizon no longer than the scenarios allow."""
     v = _positive_float(text)
     try:
         return check_time_limit(v)
@@ -95,9 +97,11 @@ def _duration(text: str) -> float:
 
 
 def _folder(text: str) -> str:
-    if not text.strip():
-        raise argparse.ArgumentTypeError(f"expected a folder name, got {text!r}")
-    return text
+    """The --out value: a folder name (not created here)."""
+    try:
+        return check_folder_name(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def _positive_float(text: str) -> float:

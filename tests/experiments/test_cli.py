@@ -346,7 +346,7 @@ def test_bad_values_exit_2_naming_the_option_and_value(tmp_path, extra, message,
 def test_an_empty_out_is_a_usage_error(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert cli.main(["run", "nominal", "--plant", "paper", "--duration", "0.2", "--out", ""]) == 2
-    assert "argument --out: expected a folder name, got ''" in capsys.readouterr().err
+    assert "argument --out: output folder must be a name, got ''" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

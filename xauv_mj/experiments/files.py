@@ -54,11 +54,18 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def check_folder_name(path: str | os.PathLike) -> str:
+    """``path`` as text if it names a folder; ValueError for an empty name, which Path("") would
+    quietly turn into the current folder."""
+    text = os.fspath(path)
+    if not text.strip():
+        raise ValueError(f"output folder must be a name, got {text!r}")
+    return text
+
+
 def ensure_writable_dir(path: str | os.PathLike) -> Path:
     """Create folder ``path`` if needed; ValueError naming it if it is empty or cannot hold new files."""
-    if not str(path).strip():  # Path("") would quietly be the current folder
-        raise ValueError(f"output folder must be a name, got {str(path)!r}")
-    path = Path(path)
+    path = Path(check_folder_name(path))
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:
