@@ -314,7 +314,10 @@ def _cmd_run(args) -> int:
         angles = None if args.angle is None else [args.angle]
         jobs = runner.sweep_jobs(args.controller, args.plant, angles, args.fin, args.duration, args.seed)
         if args.angle is None:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
-            summary_name = f"stuck_sweep_fin{args.fin}_{args.controller}_{args.plant}_summary.csv"
+            sweep = runner.run_name(
+                "stuck_sweep", args.controller, args.plant, {"fin": args.fin}, args.seed, args.duration
+            )
+            summary_name = f"{sweep}_summary.csv"
     else:
         jobs = [runner.Job(args.task, args.controller, args.plant, (), args.seed, args.duration)]
     rows, files = [], []

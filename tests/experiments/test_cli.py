@@ -357,3 +357,17 @@ def test_a_target_that_is_a_folder_exits_1_naming_it(tmp_path, capsys):
     err = capsys.readouterr().err
     assert str(target) in err and "Is a directory" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]  # no temporary left
+
+
+def test_sweep_summaries_of_other_durations_are_separate_files(tmp_path, monkeypatch, capsys):
+    from xauv_mj import tasks
+
+    monkeypatch.setattr(tasks, "SWEEP_ANGLES_DEG", (-10, 10))  # two angles keep it short
+    assert _run(tmp_path, "stuck_sweep", "--duration", "0.2") == 0
+    assert _run(tmp_path, "stuck_sweep", "--duration", "0.4", "--seed", "3") == 0
+    summaries = sorted(p.name for p in tmp_path.glob("*_summary.csv"))
+    assert summaries == [
+        "stuck_sweep_fin1_seed0_T0.2s_proposed_paper_summary.csv",
+        "stuck_sweep_fin1_seed3_T0.4s_proposed_paper_summary.csv",
+    ]
+    assert len(list(tmp_path.glob("stuck_sweep_angle_deg*.npz"))) == 4
