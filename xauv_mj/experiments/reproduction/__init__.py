@@ -17,12 +17,13 @@ import time
 from collections.abc import Sequence
 
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
-from xauv_mj.experiments.reproduction.cache import cache_path, cached_json, code_version, run_episodes
+from xauv_mj.experiments.reproduction.cache import cached_json, code_version, run_episodes
 from xauv_mj.experiments.reproduction.claims import claims
 from xauv_mj.experiments.reproduction.report import write_report
 from xauv_mj.experiments.reproduction.scenarios import (
     PLANTS,
     QUICK_TIME_LIMIT,
+    check_errata,
     episode,
     errata_effects,
     paper_runs,
@@ -58,17 +59,20 @@ def reproduce(
     scenarios = paper_scenarios(quick)
     runs = paper_runs(scenarios, plants)
     version = code_version()
-    ran = sum(not cache_path(out / "cache", r, version).exists() for r in runs)
-    results = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
+    results, ran = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
     t_runs = time.perf_counter() - t0
     figures = make_figures(results, scenarios, out / "figures", plants)
     horizon = scenarios["nominal"].time_limit
+    key = f"errata_T{horizon:.0f}"
     errata = cached_json(
-        out / "cache" / f"errata_T{horizon:.0f}_{version}.json", lambda: errata_effects(horizon)
+        out / "cache" / f"{key}_{version}.json", key, version, lambda: errata_effects(horizon), check_errata
     )
     wall = time.perf_counter() - t0
+    command = f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else "")
+    if tuple(plants) != PLANTS:
+        command += "".join(f" --plant {p}" for p in plants)
     meta = {
-        "command": f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else ""),
+        "command": command,
         "horizon": f"{horizon:.0f} s" + (" (quick)" if quick else ""),
         "episodes": f"{len(runs)} on {len(plants)} plants",
         "code version": version,
@@ -101,11 +105,19 @@ def add_subcommand(subparsers) -> None:
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TIME_LIMIT:.0f} s horizon and coarse sweeps (CI)"
     )
+    p.add_argument(
+        "--plant",
+        action="append",
+        dest="plants",
+        metavar="PLANT",
+        help=f"a plant to run ({', '.join(PLANTS)}; repeat for more; default all, 'paper' always)",
+    )
     p.set_defaults(func=_cli)
 
 
 def _cli(args) -> int:
-    result = reproduce(args.out, jobs=args.jobs, quick=args.quick)
+    plants = PLANTS if args.plants is None else tuple(dict.fromkeys(["paper", *args.plants]))
+    result = reproduce(args.out, jobs=args.jobs, quick=args.quick, plants=plants)
     verdicts = [c["confirmed"] for c in json.loads((pathlib.Path(args.out) / "claims.json").read_text())]
     print(
         f"{result['episodes']} episodes ({result['ran']} run, the rest cached) in {result['wall_time']:.1f} s"
