@@ -32,9 +32,7 @@ HEAVY = (
     "mujoco.glfw",
     "tqdm",
     "xauv_mj.experiments.render",
-    "xauv_mj.experiments.plots",
     "xauv_mj.experiments.reproduction.figures",
-    "xauv_mj.experiments.figures",
 )
 
 
