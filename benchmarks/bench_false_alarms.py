@@ -14,7 +14,7 @@ import math
 import time
 
 from xauv_mj import tasks
-from xauv_mj.control.noise_robust import noise_robust_policy_kwargs
+from xauv_mj.control.noise_robust import policy_arguments
 from xauv_mj.control.policy import ControllerPolicy
 
 
@@ -25,10 +25,8 @@ def episode(controller: str, seed: int, hours: float) -> tuple[dict, float, floa
         "nominal",
         task_kwargs={"sensors": "realistic", "random": seed, "time_limit": 3600.0 * hours},
     )
-    kwargs = noise_robust_policy_kwargs() if controller == "robust" else {}
-    policy = ControllerPolicy.for_environment(
-        env, "proposed" if controller == "robust" else controller, **kwargs
-    )
+    name, kwargs = policy_arguments(controller)
+    policy = ControllerPolicy.for_environment(env, name, **kwargs)
     t0 = time.perf_counter()
     ts = env.reset()
     while not ts.last():

@@ -211,13 +211,15 @@ class TrackingTask(control.Task):
         obs["dvl_valid"] = measured["dvl_valid"]
         return obs
 
+    def tracking_error(self, physics) -> tuple[float, float, float]:
+        """The true position's error (x - x_d, y, z - z_d), m: the lateral deviation y is the free
+        tasks' (the path lies in the plane y = 0); 0 on the planar and paper plants."""
+        _, (x, y, z), (x_d, z_d) = self._readout(physics)
+        return x - x_d, (y if self.free else 0.0), z - z_d
+
     def position_error(self, physics) -> float:
         """Distance from the reference, m (vertical plane; the free tasks add the lateral deviation)."""
-        _, (x, y, z), (x_d, z_d) = self._readout(physics)
-        e2 = (x - x_d) ** 2 + (z - z_d) ** 2
-        if self.free:
-            e2 += y * y
-        return math.sqrt(e2)
+        return math.hypot(*self.tracking_error(physics))
 
     def get_reward(self, physics) -> float:
         """``rewards.tolerance`` of the position error: 1 inside _REWARD_BOUND, 0.1 one margin beyond."""

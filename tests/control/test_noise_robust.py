@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control import guidance
-from xauv_mj.control.controllers import ControlOptions
+from xauv_mj.control import guidance, noise_robust
+from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.noise_robust import FIN_SLEW_LIMIT, noise_robust_policy_kwargs
 from xauv_mj.experiments import runner
 
@@ -64,3 +64,14 @@ def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
     # The commands themselves never ask more than the servo's 30 deg/s (the slew inside the law).
     rate = np.abs(np.diff(log["fins_cmd"], axis=0)) / np.diff(t)[:, None]
     assert rate.max() <= FIN_SLEW_LIMIT * (1 + 1e-9)
+
+
+def test_policy_arguments_name_the_variant_and_the_registered_controllers():
+    controller, kwargs = noise_robust.policy_arguments(noise_robust.NAME)
+    assert controller == "proposed"
+    assert kwargs["options"] == noise_robust.noise_robust_options()
+    for name in CONTROLLERS:
+        assert noise_robust.policy_arguments(name) == (name, {})
+    assert set(noise_robust.POLICY_NAMES) == {*CONTROLLERS, noise_robust.NAME}
+    with pytest.raises(ValueError, match="'lqr'"):
+        noise_robust.policy_arguments("lqr")

@@ -86,3 +86,36 @@ def test_net_buoyancy_of_a_row_is_the_drawn_plants():
     )
     env.reset()
     assert rc.net_buoyancy(row) == pytest.approx(env.physics.params.B - env.physics.params.W, rel=1e-12)
+
+
+def test_sweep_breaks_at_the_first_level_failing_more_than_the_threshold():
+    from xauv_mj.experiments.conditions import Sweep
+
+    levels = (1.0, 2.0, 3.0)
+    sweep = Sweep(
+        "noise", "x", levels, tuple(rc.Condition(f"n{k}", "mujoco", "random_start") for k in levels)
+    )
+    results = {
+        "n1.0": _rows("proposed", 20) + _rows("pid", 20),
+        "n2.0": _rows("proposed", 20, fail_every=20) + _rows("pid", 20, fail_every=10),  # 5 % and 10 %
+        "n3.0": _rows("proposed", 20, fail_every=4) + _rows("pid", 20, fail_every=2),
+    }
+    # 5 % is not more than BREAK_FAILURE_RATE (5 %): proposed breaks at the third level, pid at the second.
+    assert rc.breaking_level(sweep, results, "proposed") == (3.0, 0.25)
+    assert rc.breaking_level(sweep, results, "pid") == (2.0, 0.10)
+    assert rc.breaking_level(sweep, results, "smc") == (None, 0.0)
+    text = rc.sweeps_markdown(results, (sweep,))
+    assert "| 2 | 5 %, 1.0 cm | 10 %, 1.0 cm |" in text
+    assert "- pid: breaks at 2 x (10 % fail)" in text
+
+
+def test_sweep_levels_shared_with_the_conditions_run_once():
+    from xauv_mj.experiments import conditions
+
+    assert not set(conditions.SWEEP_CONDITIONS) & set(conditions.CONDITIONS)
+    every = [c for s in conditions.SWEEPS for c in s.conditions]
+    assert set(every) - set(conditions.SWEEP_CONDITIONS) == {
+        c for c in conditions.CONDITIONS if c.name in ("uncertainty 20 %", "uncertainty 40 %")
+    }
+    names = [c.name for c in (*conditions.CONDITIONS, *conditions.SWEEP_CONDITIONS)]
+    assert len(set(names)) == len(names)  # one result folder each

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from xauv_mj import tasks
+from xauv_mj.sensors import presets
 from xauv_mj.sensors.presets import IDEAL, REALISTIC, SensorPreset, sensor_preset
 from xauv_mj.sensors.suite import SensorSuite
 
@@ -193,3 +194,22 @@ def test_cli_refuses_bad_sensor_and_fault_options_with_exit_2(argv, message, tmp
 
     assert cli.main([*argv, "--out", str(tmp_path), "--no-progress"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_scaled_noise_multiplies_every_noise_level_and_nothing_else():
+    scaled = presets.scaled_noise("realistic", 0.1, servo_rate_limit=math.inf)
+    for field in dataclasses.fields(presets.SensorPreset):
+        base, got = getattr(presets.REALISTIC, field.name), getattr(scaled, field.name)
+        if field.name in presets.NOISE_FIELDS:
+            assert got == pytest.approx(0.1 * base, rel=1e-12)  # rounding of one product
+        elif field.name == "servo_rate_limit":
+            assert got == math.inf
+        elif field.name != "name":
+            assert got == base  # sample rates and the encoder's resolution are kept
+    assert presets.scaled_noise("realistic", 1.0) == dataclasses.replace(
+        presets.REALISTIC, name="realistic noise x1"
+    )
+    with pytest.raises(ValueError, match="-0.5"):
+        presets.scaled_noise("realistic", -0.5)
+    with pytest.raises(ValueError, match="nan"):
+        presets.scaled_noise("realistic", math.nan)

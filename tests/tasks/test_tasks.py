@@ -350,3 +350,21 @@ def test_stuck_sweep_rejects_a_fractional_fin():
     # A whole fin number still works, as an int or a NumPy integer.
     env = tasks.load("paper", "stuck_sweep", task_kwargs={"fin": np.int64(2), "time_limit": _SHORT})
     assert env.task.scenario.stuck_fins == ((2, 0.0),)
+
+
+@pytest.mark.parametrize("plant", ["mujoco", "mujoco-6dof"])
+def test_tracking_error_is_position_minus_reference_and_its_norm_the_position_error(plant):
+    env = tasks.load(plant, "nominal")
+    env.reset()
+    physics, task = env.physics, env.task
+    with physics.reset_context():
+        physics.named.data.qpos["x" if plant == "mujoco" else "root"][:1] += 0.3  # 0.3 m ahead
+        if plant == "mujoco-6dof":
+            physics.named.data.qpos["root"][1] += 0.4  # MuJoCo's +y: 0.4 m to port
+    x, y, z = physics.inertial_position().tolist()
+    x_d, z_d = task.reference(physics.time())
+    e_x, e_y, e_z = task.tracking_error(physics)
+    assert (e_x, e_z) == pytest.approx((x - x_d, z - z_d), abs=1e-12)
+    assert e_y == (pytest.approx(y, abs=1e-12) if plant == "mujoco-6dof" else 0.0)
+    assert abs(e_y) == pytest.approx(0.4 if plant == "mujoco-6dof" else 0.0, abs=1e-9)
+    assert task.position_error(physics) == pytest.approx(math.hypot(e_x, e_y, e_z), rel=1e-15)

@@ -25,7 +25,7 @@ import dataclasses
 import functools
 import math
 
-from xauv_mj.control.controllers import ControlOptions, make_controller
+from xauv_mj.control.controllers import CONTROLLERS, ControlOptions, make_controller
 from xauv_mj.control.gains import KinematicGains, ProposedGains
 
 DERIVATIVE_FILTER = 0.3  # s, time constant of the filtered difference quotients
@@ -62,3 +62,17 @@ def noise_robust_policy_kwargs() -> dict:
         "controller_factory": functools.partial(make_controller, gains=noise_robust_gains()),
         "options": noise_robust_options(),
     }
+
+
+NAME = "robust"  # the variant where controllers are chosen by name (Monte Carlo, reports, benchmarks)
+POLICY_NAMES = (*CONTROLLERS, NAME)  # every name :func:`policy_arguments` takes
+
+
+def policy_arguments(name: str) -> tuple[str, dict]:
+    """(controller, ControllerPolicy keywords) of ``name``: a registered controller as it is, or
+    :data:`NAME` for this variant of the proposed one; ValueError naming any other."""
+    if name == NAME:
+        return "proposed", noise_robust_policy_kwargs()
+    if name in CONTROLLERS:
+        return name, {}
+    raise ValueError(f"unknown controller {name!r}; expected one of {list(POLICY_NAMES)}")

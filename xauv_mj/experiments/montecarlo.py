@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.noise_robust import POLICY_NAMES, policy_arguments
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import mc_backends, mc_summary, runner
@@ -74,8 +74,7 @@ def plan(
     runner.check_seed(first_seed)
     runner.check_seed(first_seed + n - 1)
     for c in controllers:
-        if c not in CONTROLLERS:
-            raise ValueError(f"unknown controller {c!r}; expected one of {list(CONTROLLERS)}")
+        policy_arguments(c)  # ValueError naming an unknown controller
     kwargs = tuple(sorted((task_kwargs or {}).items()))
     for plant in plants:  # bad options fail here, naming the value, before any episode runs
         runner.make_environment(task, plant, seed=first_seed, time_limit=time_limit, task_kwargs=dict(kwargs))
@@ -96,19 +95,19 @@ def _simulate(episode: Episode) -> tuple[dict[str, np.ndarray], Any, ControllerP
         time_limit=episode.time_limit,
         task_kwargs=dict(episode.task_kwargs),
     )
-    policy = ControllerPolicy.for_environment(env, episode.controller)
+    controller, policy_kwargs = policy_arguments(episode.controller)
+    policy = ControllerPolicy.for_environment(env, controller, **policy_kwargs)
     task, physics = env.task, env.physics
     t, e_x, e_z, error = [], [], [], []
     timestep = env.reset()
     while True:
         action = policy(timestep)
         # The true position, not the observation: with sensors other than ideal that is an estimate.
-        x, _, z = physics.inertial_position().tolist()
-        x_d, z_d = task.reference(physics.time())
+        ex, ey, ez = task.tracking_error(physics)
         t.append(physics.time())
-        e_x.append(x - x_d)
-        e_z.append(z - z_d)
-        error.append(task.position_error(physics))  # 3-D on the 6-DOF plant
+        e_x.append(ex)
+        e_z.append(ez)
+        error.append(math.hypot(ex, ey, ez))  # 3-D on the 6-DOF plant, as task.position_error
         if timestep.last():
             break
         timestep = env.step(action)
@@ -259,7 +258,11 @@ def add_subcommand(subparsers) -> None:
     p.add_argument("task", help="task name (see `xauv list`)")
     p.add_argument("--n", type=int, required=True, help="episodes (seeds) per plant and controller, >= 1")
     p.add_argument("--plant", default="mujoco", help="plant, or plants separated by commas (default mujoco)")
-    p.add_argument("--controller", default="proposed", help="controller(s), e.g. proposed,pid,smc")
+    p.add_argument(
+        "--controller",
+        default="proposed",
+        help=f"controller(s) of {', '.join(POLICY_NAMES)}, e.g. proposed,pid",
+    )
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument("--out", default=None, help="result folder (default montecarlo/TASK); rerun to resume")
     p.add_argument(

@@ -1,7 +1,8 @@
-"""The "real conditions" report: proposed, SMC and PID over Monte Carlo episodes per condition.
+"""The "real conditions" report: proposed, its noise-robust variant, SMC and PID over Monte Carlo
+episodes per condition, and the sweeps that find the level at which each breaks.
 
-:data:`CONDITIONS` is the list of conditions as data: a name, the plant, the task and its
-options. Add a row to compare under another condition (the sensor and fault tasks of the issue
+:data:`~xauv_mj.experiments.conditions.CONDITIONS` is the list of conditions as data
+(xauv_mj/experiments/conditions.py): a name, the plant, the task and its options. Add a row to compare under another condition (the sensor and fault tasks of the issue
 "Real sensors ..." plug in as rows: every random quantity comes from the episode's seed). Each
 condition runs ``n`` seeds of every controller through :mod:`xauv_mj.experiments.montecarlo`
 (resumable, one folder per condition) and the report says, with numbers, whether the proposed
@@ -11,7 +12,6 @@ controller's advantage survives and what breaks first. ``xauv conditions`` is a 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import time
@@ -23,67 +23,17 @@ import numpy as np
 
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import mc_summary, montecarlo, runner
+from xauv_mj.experiments.conditions import (
+    BREAK_FAILURE_RATE,
+    CONDITIONS,
+    CONTROLLER_ORDER,
+    SWEEP_CONDITIONS,
+    SWEEPS,
+    Condition,
+    Sweep,
+)
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
 from xauv_mj.vehicle.fin_stall import FinStall
-
-CONTROLLER_ORDER = ("proposed", "smc", "pid")
-BREAK_FAILURE_RATE = 0.05  # a controller "breaks" under a condition that fails > 5 % of its episodes
-
-
-@dataclasses.dataclass(frozen=True)
-class Condition:
-    """One row of the report: ``task`` on ``plant`` with ``options`` (task_kwargs)."""
-
-    name: str
-    plant: str
-    task: str
-    options: tuple[tuple[str, Any], ...] = ()
-    note: str = ""
-
-    @property
-    def folder(self) -> str:
-        return "".join(c if c.isalnum() else "_" for c in self.name.lower()).strip("_")
-
-
-# Every condition starts from the seeded random start (depth +-2 m, pitch +-10 deg, surge 0-1 m/s),
-# so each seed is a different episode even where the condition itself draws nothing.
-CONDITIONS: tuple[Condition, ...] = (
-    Condition("random start", "mujoco", "random_start", note="the baseline: only the start varies"),
-    Condition("uncertainty 20 %", "mujoco", "random_start", (("uncertainty", 0.2),)),
-    Condition("head current 0.3 m/s", "mujoco", "random_start", (("current", (-0.3, 0.0, 0.0)),)),
-    Condition("fin stall at 13.6 deg", "mujoco", "random_start", (("fin_stall", True),)),
-    Condition(
-        "all: 20 % + head current + stall",
-        "mujoco",
-        "random_start",
-        (("uncertainty", 0.2), ("current", (-0.3, 0.0, 0.0)), ("fin_stall", True)),
-    ),
-    Condition("uncertainty 40 %", "mujoco", "random_start", (("uncertainty", 0.4),)),
-    Condition(
-        "realistic sensors",
-        "mujoco",
-        "random_start",
-        (("sensors", "realistic"),),
-        note="noise, bias, DVL dropouts and the fault detector on (docs/sensors.md)",
-    ),
-    # Ideal sensors: the jam alone, so that its row and the realistic-sensors row separate the two
-    # effects; the fault is unannounced, so the detector must find it in every episode.
-    Condition(
-        "fin 1 jam at a random time",
-        "mujoco",
-        "fin_jam",
-        (("fault_time", "random"),),
-        note="nominal sinusoid; ideal sensors; fault time uniform in [30 s, 0.8 T] from the seed",
-    ),
-    Condition(
-        "DVL failure at a random time",
-        "mujoco",
-        "dvl_failure",
-        (("fault_time", "random"),),
-        note="nominal sinusoid; realistic sensors; 4 dropouts, then the DVL fails for good",
-    ),
-)
-NEW_CONDITIONS = CONDITIONS[-3:]  # the sensor and fault rows (issue 10's tasks)
 
 
 def _plan(c: Condition, n: int, duration: float | None, controllers: Sequence[str]) -> list:
@@ -150,7 +100,7 @@ def _by_controller(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any
 def report_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditions=CONDITIONS) -> str:
     """The report: one table row per condition and controller, the advantage and what breaks first."""
     lines = [
-        "# Real conditions: proposed, SMC and PID over Monte Carlo episodes",
+        "# Real conditions: proposed, its noise-robust variant, SMC and PID over Monte Carlo episodes",
         "",
         "Failure: the episode diverged, or its steady-state MAX error exceeds one hull length",
         f"({mc_summary.FAILURE_MAX_ERROR:.2f} m). AVE and MAX in cm over the surviving episodes, t >= 50 s.",
@@ -277,6 +227,62 @@ def _first_break(results, conditions, controller: str) -> str:
     return f"nothing in the table fails more than {100 * BREAK_FAILURE_RATE:.0f} % of its episodes"
 
 
+def breaking_level(sweep: Sweep, results: Mapping[str, Sequence[Mapping[str, Any]]], controller: str):
+    """The first level of ``sweep`` at which ``controller`` fails more than BREAK_FAILURE_RATE of
+    its episodes (None: no level run breaks it), and that failure rate."""
+    for level, c in zip(sweep.levels, sweep.conditions):
+        rows = [r for r in results.get(c.name, ()) if r["controller"] == controller]
+        if not rows:
+            continue
+        rate = sum(map(mc_summary.failed, rows)) / len(rows)
+        if rate > BREAK_FAILURE_RATE:
+            return level, rate
+    return None, 0.0
+
+
+def _cell(rows: Sequence[Mapping[str, Any]]) -> str:
+    """'failure rate, median AVE' of one controller's rows at one level."""
+    if not rows:
+        return "-"
+    rate = sum(map(mc_summary.failed, rows)) / len(rows)
+    ok = sorted(r["AVE"] for r in rows if not mc_summary.failed(r))
+    ave = f"{100 * ok[len(ok) // 2]:.1f} cm" if ok else "-"
+    return f"{100 * rate:.0f} %, {ave}"
+
+
+def sweeps_markdown(
+    results: Mapping[str, Sequence[Mapping[str, Any]]], sweeps: Sequence[Sweep] = SWEEPS
+) -> str:
+    """One table per sweep (failure rate and median AVE of the survivors per level and controller)
+    and the level at which each controller breaks."""
+    lines = ["## At what level it breaks: sweeps", ""]
+    lines.append("Each cell: failure rate, median AVE of the surviving episodes (t >= 50 s).")
+    for sweep in sweeps:
+        present = [
+            n
+            for n in CONTROLLER_ORDER
+            if any(r["controller"] == n for c in sweep.conditions for r in results.get(c.name, ()))
+        ]
+        if not present:
+            continue
+        lines += ["", f"### {sweep.name}", "", f"| {sweep.unit} | " + " | ".join(present) + " |"]
+        lines.append("|---" * (len(present) + 1) + "|")
+        for level, c in zip(sweep.levels, sweep.conditions):
+            rows = results.get(c.name, ())
+            cells = [_cell([r for r in rows if r["controller"] == n]) for n in present]
+            lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
+        lines.append("")
+        for name in present:
+            level, rate = breaking_level(sweep, results, name)
+            verdict = (
+                f"breaks at {level:g} {sweep.unit} ({100 * rate:.0f} % fail)"
+                if level is not None
+                else f"holds at every level run (failure rate <= {100 * BREAK_FAILURE_RATE:.0f} %)"
+            )
+            lines.append(f"- {name}: {verdict}")
+    return "\n".join(lines) + "\n"
+
+
 STALL_TASKS = ("nominal", "case2", "case3", "case7", "case8")  # the paper's runs that push the fins hardest
 
 
@@ -331,6 +337,12 @@ def add_subcommand(subparsers) -> None:
     """``xauv conditions [--n N] [--jobs J] [--out DIR] [--duration S] [--backend]``."""
     p = subparsers.add_parser("conditions", help="the real-conditions report: Monte Carlo per condition")
     p.add_argument("--n", type=int, default=100, help="episodes per condition and controller (default 100)")
+    p.add_argument(
+        "--n-sweep",
+        type=int,
+        default=20,
+        help="episodes per sweep level and controller (default 20; 0: no sweeps)",
+    )
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument("--out", default="real_conditions", help="result folder (rerun to resume)")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the task's 150)")
@@ -341,15 +353,23 @@ def add_subcommand(subparsers) -> None:
     p.set_defaults(func=_cli)
 
 
+def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[dict[str, Any]]]:
+    """The rows of ``conditions``: run (resuming) or, with --report-only, those already stored."""
+    if args.report_only:
+        return collect(args.out, n=n, duration=args.duration, conditions=conditions)
+    return run_conditions(
+        args.out, n=n, jobs=args.jobs, backend=args.backend, duration=args.duration, conditions=conditions
+    )
+
+
 def _cli(args) -> int:
     montecarlo.check_count(args.n)
-    if args.report_only:
-        results = collect(args.out, n=args.n, duration=args.duration)
-    else:
-        results = run_conditions(
-            args.out, n=args.n, jobs=args.jobs, backend=args.backend, duration=args.duration
-        )
-    parts = (report_markdown(results), failed_markdown(results), buoyancy_markdown(results))
+    if args.n_sweep != 0:
+        montecarlo.check_count(args.n_sweep)
+    results = _results(args, CONDITIONS, args.n)
+    parts = [report_markdown(results), failed_markdown(results), buoyancy_markdown(results)]
+    if args.n_sweep:
+        parts.append(sweeps_markdown({**results, **_results(args, SWEEP_CONDITIONS, args.n_sweep)}))
     text = "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall_study())
     path = atomic_write_text(Path(args.out) / "REPORT.md", text)
     print(text)

@@ -81,6 +81,34 @@ REALISTIC = SensorPreset(
 
 PRESETS = {p.name: p for p in (IDEAL, REALISTIC)}
 
+# The fields that are noise levels (1-sigma); scaled_noise multiplies these and nothing else.
+NOISE_FIELDS = (
+    "depth_noise",
+    "attitude_noise",
+    "gyro_noise",
+    "gyro_bias_walk",
+    "fin_noise",
+    "dvl_noise",
+    "fix_noise",
+)
+
+
+def scaled_noise(preset, factor: float, servo_rate_limit: float | None = None) -> SensorPreset:
+    """``preset`` (a SensorPreset or a name) with every noise level times ``factor`` (>= 0), the same
+    sample rates and resolution, and the servos' slew limit replaced where ``servo_rate_limit``
+    (rad/s, math.inf: none) is given: a sweep of the noise level."""
+    base = sensor_preset(preset)
+    check_finite("noise factor", factor)
+    if not factor >= 0.0:
+        raise ValueError(f"noise factor must be >= 0, got {factor!r}")
+    changes = {name: getattr(base, name) * factor for name in NOISE_FIELDS}
+    if servo_rate_limit is not None:
+        changes["servo_rate_limit"] = servo_rate_limit
+    name = f"{base.name} noise x{factor:g}" + (
+        "" if servo_rate_limit is None else f" servo {servo_rate_limit:g} rad/s"
+    )
+    return dataclasses.replace(base, name=name, **changes)
+
 
 def sensor_preset(preset) -> SensorPreset:
     """``preset`` as a SensorPreset (itself, or the name of one of :data:`PRESETS`); else ValueError."""

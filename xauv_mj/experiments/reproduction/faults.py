@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from xauv_mj.control.fault_detection import DetectorSettings
-from xauv_mj.control.noise_robust import noise_robust_policy_kwargs
+from xauv_mj.control.noise_robust import policy_arguments
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner
 from xauv_mj.sensors.presets import IDEAL, REALISTIC
@@ -78,7 +78,7 @@ def fault_runs(quick: bool = False) -> list[FaultRun]:
 
 
 def _policy_kwargs(run: FaultRun) -> dict[str, Any]:
-    kwargs = noise_robust_policy_kwargs() if run.controller == "robust" else {}
+    _, kwargs = policy_arguments(run.controller)
     preset = _PRESETS[run.sensors]
     # the detector on every run, fault-free ones too (they count the false alarms)
     kwargs["fault_detection"] = DetectorSettings(servo_rate_limit=preset.servo_rate_limit)
@@ -96,7 +96,7 @@ def measure(run: FaultRun, horizon: float, fault_time: float) -> dict[str, Any]:
     try:
         log = runner.run(
             run.task,
-            "proposed" if run.controller == "robust" else run.controller,
+            policy_arguments(run.controller)[0],
             PLANT,
             seed=0,
             time_limit=horizon,
