@@ -182,3 +182,22 @@ def test_six_dof_two_stuck_fins_case8_tracks_with_the_hold():
     r, log, ss = _run("case8", True)
     assert r.statistics["AVE"] <= 0.015
     assert _deg(log["yaw"]) <= 5.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 6.0
+
+
+def test_integral_los_removes_the_cross_current_offset_of_the_plain_los():
+    # Crossing a 0.3 m/s current at 1 m/s over ground needs a crab of atan(0.3); the plain LOS
+    # gets it only from a steady deviation y = Delta_h tan(crab) = 6 m x 0.3 = 1.8 m, the integral
+    # LOS at y = 0 (lateral.py). 100 s: both have settled after 50 s (README "Real conditions").
+    def lateral(sigma):
+        log = runner.run(
+            "cross_current",
+            "proposed",
+            "mujoco-6dof",
+            time_limit=100.0,
+            policy_kwargs=dict(lateral_gains=LateralGains(ilos_gain=sigma)),
+        ).log
+        return np.abs(log["y"][log["t"] >= 50.0])
+
+    plain, integral = lateral(0.0), lateral(1.0)
+    assert plain.mean() == pytest.approx(6.0 * 0.3, rel=0.01)  # the settled offset, to 1 %
+    assert integral.mean() < 0.02 and integral.max() < 0.10  # measured 0.5 cm and 4.3 cm over 150 s

@@ -8,7 +8,12 @@ nothing opposes: heading drifts and tracking is lost. This module adds
   lies in the x-z plane, so the path heading is 0): psi_d = -atan(y / Delta_h), a LOS law on the
   lateral deviation y, the horizontal counterpart of eq. (12);
 - a yaw-moment law N_d = -k_psi e_psi - k_r r - k_ipsi int(e_psi), e_psi = wrap(psi - psi_d);
-- a roll-moment law K_d = -k_phi phi - k_p p - k_iphi int(phi).
+- a roll-moment law K_d = -k_phi phi - k_p p - k_iphi int(phi);
+- optionally (``LateralGains.ilos_gain`` sigma > 0) the integral LOS of Borhaug, Pavlov and
+  Pettersen (2008; Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control, 2011,
+  eqs. 10.77-10.78): psi_d = -atan((y + sigma y_int) / Delta_h) with y_int' = Delta_h y /
+  ((y + sigma y_int)^2 + Delta_h^2). A current across the path needs a crab angle; the plain LOS
+  gets it only from a steady deviation y = Delta_h tan(crab), the integral supplies it at y = 0.
 
 :meth:`LateralHold.set_references` shifts both: roll phi - phi_r, and psi_d = psi_o - atan(y /
 Delta_h) with a crab angle psi_o (the trim's, :mod:`xauv_mj.control.trim_references`); 0 and 0 by
@@ -110,6 +115,7 @@ class LateralGains:
     k_phi: float = _DESIGN["k_phi"]  # N m/rad, roll angle (beyond the hydrostatic W z_g)
     k_p: float = _DESIGN["k_p"]  # N m s/rad, roll rate (1.69)
     k_iphi: float = _DESIGN["k_iphi"]  # N m/(rad s), roll-angle integral (1.17)
+    ilos_gain: float = 0.0  # 1/s, sigma of the integral LOS (0: the plain LOS; README "Real conditions")
     yaw_integral_max: float = 2.0  # N m, clamp on |k_ipsi int(e_psi)|
     roll_integral_max: float = 0.6  # N m, clamp on |k_iphi int(phi)|
 
@@ -155,6 +161,8 @@ class LateralHold:
         self._first = True
         self.I_psi = 0.0
         self.I_phi = 0.0
+        self.y_int = 0.0  # m, the integral LOS state
+        self._y_int_rate = 0.0
         self._e_psi = 0.0
         self._phi = 0.0
         self.psi_d = 0.0
@@ -172,7 +180,11 @@ class LateralHold:
         if not self._first and h > 0.0:  # explicit Euler with the previous step's errors, clamped
             self.I_psi = saturate(self.I_psi + h * self._e_psi, self._ipsi_max)
             self.I_phi = saturate(self.I_phi + h * self._phi, self._iphi_max)
-        psi_d = self.heading_offset - math.atan(y / g.lateral_lookahead)
+            self.y_int += h * self._y_int_rate
+        delta = g.lateral_lookahead
+        y_los = y + g.ilos_gain * self.y_int  # y itself with the plain LOS (ilos_gain 0)
+        psi_d = self.heading_offset - math.atan(y_los / delta)
+        self._y_int_rate = delta * y / (y_los * y_los + delta * delta) if g.ilos_gain > 0.0 else 0.0
         e_psi = wrap_angle(psi - psi_d)
         e_phi = phi - self.roll_ref
         N_d = -g.k_psi * e_psi - g.k_r * r - g.k_ipsi * self.I_psi
@@ -191,4 +203,5 @@ class LateralHold:
             "N_d": self.N_d,
             "I_psi": self.I_psi,
             "I_phi": self.I_phi,
+            "y_int": self.y_int,
         }
