@@ -1,11 +1,11 @@
 """Benchmark of the Monte Carlo: throughput of planar 150 s episodes with 1 and 2 jobs.
 
 Targets (issue 11): 1,000 planar episodes of 150 s in <= 10 min with 2 jobs; 2 jobs >= 1.8x as
-fast as 1. Runs ``--episodes`` episodes (default 20) of ``random_start`` with the proposed
+fast as 1. Runs ``--episodes`` episodes (default 40) of ``random_start`` with the proposed
 controller, first with one job then with two, each into a fresh folder, and extrapolates the
 wall time of 1,000. Run:
 
-    python benchmarks/bench_montecarlo.py [--episodes 20] [--task random_start] [--backend local]
+    python benchmarks/bench_montecarlo.py [--episodes 40] [--task random_start] [--backend local]
 
 Prints the figures; asserts nothing (timings depend on the machine and its load).
 """
@@ -35,7 +35,7 @@ def throughput(task: str, episodes: int, jobs: int, backend: str, first_seed: in
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--task", default="random_start")
     parser.add_argument("--backend", default="local")
     args = parser.parse_args()
