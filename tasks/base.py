@@ -106,7 +106,9 @@ class TrackingTask(control.Task):
                 raise ValueError(f"faults must be Fault objects, got {fault!r}")
         self._suite = None
         if not self.sensors.is_ideal or dvl_outages:
-            self._suite = SensorSuite(self.sensors, self._random, free=self.free, dvl_outages=dvl_outages)
+            self._suite = SensorSuite(
+                self.sensors, self._random, free=self.free, dvl_outages=dvl_outages, params=self.params
+            )
         self._actuators = None
         if self.faults or math.isfinite(self.sensors.servo_rate_limit):
             self._actuators = ActuatorFaults(
@@ -150,7 +152,10 @@ class TrackingTask(control.Task):
     def before_step(self, action, physics) -> None:
         """Send ``action`` to the actuators: the physics checks it by name and shape, and the
         actuators clip it to their range (MuJoCo's ctrlrange; the paper plant clips the same).
-        Faults and the servos' slew limit act on it first when the task has them."""
+        Faults and the servos' slew limit act on it first when the task has them; the sensor suite's
+        navigation filter learns the thrust commanded (not what a faulty thruster delivers)."""
+        if self._suite is not None:
+            self._suite.command(float(action[0]))
         if self._actuators is not None:
             action = self._actuators.apply(action, physics)
         physics.set_control(action)

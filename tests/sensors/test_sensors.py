@@ -9,6 +9,8 @@ import pytest
 from xauv_mj import tasks
 from xauv_mj.sensors.presets import IDEAL, REALISTIC, SensorPreset, sensor_preset
 from xauv_mj.sensors.suite import SensorSuite
+from xauv_mj.vehicle.paper_model import f_u
+from xauv_mj.vehicle.params import VehicleParams
 
 _DT = 0.02  # s, the control timestep the task reads the sensors at
 
@@ -41,10 +43,15 @@ def _series(preset, seconds, seed=0, **suite_kwargs):
     """Every read of ``seconds`` at the control rate, and the truth."""
     truth = _Truth()
     suite = SensorSuite(preset, np.random.RandomState(seed), free=False, **suite_kwargs)
+    # the thrust that holds the stand-in's constant surge speed (paper eq. (3): u' = 0), which the
+    # model-aided x filter takes as its input
+    p = VehicleParams()
+    thrust = -p.m_u * f_u(p, truth.theta, truth.u, truth.w, truth.q)
     out = []
     for k in range(round(seconds / _DT)):
         truth.t = k * _DT
         out.append(suite.read(truth))
+        suite.command(thrust)
     return out, truth
 
 
@@ -112,6 +119,20 @@ def test_fused_position_beats_the_acoustic_fix(realistic_run):
     # The DVL (0.026 m/s at 5 Hz) carries the position between 1 Hz fixes of 0.2 m: the fused
     # error is a fraction of the fix noise (measured 0.05 m rms).
     assert np.sqrt(np.mean(error**2)) < 0.5 * REALISTIC.fix_noise
+    assert abs(error.mean()) < 0.1 * REALISTIC.fix_noise
+
+
+def test_without_the_dvl_the_model_aided_x_filter_halves_the_error():
+    """The DVL gone from the start: the surge model (sensors/model_aided.py), fed the thrust that
+    holds the stand-in's speed, carries x between the 1 Hz fixes. Measured 6.2 cm rms after 20 s
+    (seeds 0-2: 6.2-6.8 cm) against 12.4-12.9 cm for a constant-velocity filter and the fix's 20 cm;
+    9 cm leaves room for other draws."""
+    reads, truth = _series(REALISTIC, 200.0, dvl_outages=((0.0, math.inf),))
+    x = np.array([float(r["position"][0]) for r in reads])
+    t = np.arange(len(x)) * _DT
+    true_x = (truth.u * math.cos(truth.theta) + truth.w * math.sin(truth.theta)) * t
+    error = (x - true_x)[t >= 20.0]
+    assert np.sqrt(np.mean(error**2)) < 0.09
     assert abs(error.mean()) < 0.1 * REALISTIC.fix_noise
 
 

@@ -11,6 +11,15 @@ from __future__ import annotations
 import numpy as np
 
 
+def kalman_update(x: np.ndarray, P: np.ndarray, index: int, value: float, variance: float):
+    """(x, P) after the Kalman update with a measurement of state ``index`` of noise ``variance``."""
+    innovation = value - x[index]
+    s = P[index, index] + variance
+    gain = P[:, index] / s
+    P = P - np.outer(gain, P[index, :])
+    return x + gain * innovation, 0.5 * (P + P.T)  # keep P symmetric against round-off
+
+
 class PositionFilter:
     """Kalman filter of one coordinate: state (position m, velocity m/s)."""
 
@@ -37,12 +46,7 @@ class PositionFilter:
 
     def update(self, index: int, value: float, variance: float) -> None:
         """Fuse a measurement of state ``index`` (0 position, 1 velocity) with noise ``variance``."""
-        innovation = value - self.x[index]
-        s = self.P[index, index] + variance
-        gain = self.P[:, index] / s
-        self.x = self.x + gain * innovation
-        self.P = self.P - np.outer(gain, self.P[index, :])
-        self.P = 0.5 * (self.P + self.P.T)  # keep it symmetric against round-off
+        self.x, self.P = kalman_update(self.x, self.P, index, value, variance)
 
     @property
     def position(self) -> float:

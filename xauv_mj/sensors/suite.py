@@ -14,11 +14,17 @@ import numpy as np
 
 from xauv_mj.errors import check_finite
 from xauv_mj.sensors.fusion import PositionFilter
+from xauv_mj.sensors.model_aided import SurgeFilter
 from xauv_mj.sensors.presets import SensorPreset
+from xauv_mj.vehicle.params import VehicleParams
 
 # (m/s^2)^2/Hz: unmodelled acceleration of the position filter; the vehicle's surge and heave
 # accelerations on the paper's sinusoid stay below 0.05 m/s^2 after the start (docs/sensors.md).
 _ACCEL_DENSITY = 1e-3
+# The model-aided x filter (planar plants, sensors/model_aided.py): (m/s^2)^2/Hz of the surge
+# acceleration the model misses, and (m/s^3)^2/Hz of its bias' walk; docs/sensors.md gives the sweep.
+_SURGE_ACCEL_DENSITY = 1e-5
+_SURGE_BIAS_DENSITY = 1e-7
 _EPS = 1e-9  # s, a sample falls due at t >= t_next - _EPS (control times are sums of 0.02 s)
 
 
@@ -57,12 +63,26 @@ def check_outages(outages: Sequence[tuple[float, float]]) -> tuple[tuple[float, 
 class SensorSuite:
     """The measured observation of a plant under ``preset``; ``dvl_outages`` are (start, end) s."""
 
-    def __init__(self, preset: SensorPreset, random: np.random.RandomState, *, free: bool, dvl_outages=()):
+    def __init__(
+        self,
+        preset: SensorPreset,
+        random: np.random.RandomState,
+        *,
+        free: bool,
+        dvl_outages=(),
+        params: VehicleParams = VehicleParams(),
+    ):
         self.preset = preset
         self.random = random
         self.free = bool(free)
         self.dvl_outages = check_outages(dvl_outages)
+        self.params = params
         self.reset_state()
+
+    def command(self, thrust: float) -> None:
+        """The thrust (N) the vehicle commanded for the next interval: the model-aided x filter's input."""
+        check_finite("commanded thrust", thrust)
+        self._thrust = min(max(float(thrust), -self.params.thrust_max), self.params.thrust_max)
 
     def reset_state(self) -> None:
         """Forget every sample (the next read samples every sensor)."""
@@ -82,7 +102,12 @@ class SensorSuite:
         self._new: dict[str, bool] = {}  # whether the last read took a new sample of each sensor
         self._bias = np.zeros(3)  # gyro biases of p, q, r, rad/s
         # x, (free) y from the acoustic fix, and depth from the pressure sensor, each with the DVL
+        # (planar: x from the model-aided surge filter, the DVL measuring u itself)
         self._filters = [PositionFilter(_ACCEL_DENSITY) for _ in range(3 if self.free else 2)]
+        if not self.free:
+            self._filters[0] = SurgeFilter(self.params, _SURGE_ACCEL_DENSITY, _SURGE_BIAS_DENSITY)
+        self._thrust = 0.0
+        self._q = 0.0  # rad/s, the last gyro pitch rate (the surge model's input)
         self._t_prev = None
         self.dvl_valid = False
         self._started = False
@@ -118,7 +143,7 @@ class SensorSuite:
             fins = np.round(fins / p.fin_quantum) * p.fin_quantum
         roll, pitch, yaw = (float(a) for a in attitude)
         dvl = self._read_dvl(physics, t)
-        fused = self._fuse(physics, h, dvl, float(depth[0]), pitch, yaw)
+        fused = self._fuse(physics, h, dvl, float(depth[0]), pitch, yaw, float(rates[1]))
         out = {
             "position": np.array([fused[0], fused[-1]]),
             "pitch": np.array(pitch),
@@ -148,7 +173,7 @@ class SensorSuite:
         self.dvl_valid = True
         return self._sample("dvl", t, lambda: physics.body_velocity()[idx], self.preset.dvl_noise)
 
-    def _fuse(self, physics, h: float, dvl, depth: float, pitch: float, yaw: float) -> list[float]:
+    def _fuse(self, physics, h: float, dvl, depth: float, pitch: float, yaw: float, q: float) -> list[float]:
         """The filtered position (x, (free) y, depth): the acoustic fix and the pressure sensor,
         each fused with the DVL. Each new sample is fused once (a held one is not new information)."""
         p = self.preset
@@ -158,20 +183,24 @@ class SensorSuite:
         u, w = dvl[0], dvl[-1]
         v = dvl[1] if self.free else 0.0
         c, s = math.cos(pitch), math.sin(pitch)
-        # Inertial rates from the body velocities (paper eq. (1); free: small roll).
-        rates = [u * c + w * s, u * math.sin(yaw) + v * math.cos(yaw), -u * s + w * c]
+        # Inertial rates from the body velocities (paper eq. (1); free: small roll). The planar
+        # x filter takes the DVL's u itself.
+        rates = [u if not self.free else u * c + w * s, u * math.sin(yaw) + v * math.cos(yaw), -u * s + w * c]
         # (measurement or None, its variance, rate) per axis; floors keep the filter proper for exact sensors
         axes = [(None if fix is None else fix[0], p.fix_noise, rates[0])]
         if self.free:
             axes.append((None if fix is None else fix[1], p.fix_noise, rates[1]))
         axes.append((depth if self._new["depth"] else None, p.depth_noise, rates[2]))
         dvl_var = max(p.dvl_noise, 1e-6) ** 2
+        if self._started and not self.free:
+            self._predict_surge(h, pitch, w, q)
         for kf, (measured, sigma, rate) in zip(self._filters, axes):
             var = max(sigma, 1e-6) ** 2
             if not self._started:  # the first read samples every sensor
                 kf.reset(float(measured), var, rate if self.dvl_valid else 0.0, 1.0)
                 continue
-            kf.predict(h)
+            if isinstance(kf, PositionFilter):
+                kf.predict(h)
             if self._new["dvl"]:
                 kf.update(1, rate, dvl_var)
             if measured is not None:
@@ -179,3 +208,13 @@ class SensorSuite:
         self._started = True
         check_finite("fused position", [kf.position for kf in self._filters])
         return [kf.position for kf in self._filters]
+
+    def _predict_surge(self, h: float, pitch: float, w_dvl: float, q: float) -> None:
+        """Advance the planar x filter with the surge model: the DVL's heave speed while valid, else
+        the one the depth filter's rate implies (z' = -u sin(theta) + w cos(theta), paper eq. (1))."""
+        surge, depth = self._filters[0], self._filters[-1]
+        if self.dvl_valid:
+            w = w_dvl
+        else:
+            w = (float(depth.x[1]) + surge.surge * math.sin(pitch)) / math.cos(pitch)
+        surge.predict(h, pitch, w, q, self._thrust)

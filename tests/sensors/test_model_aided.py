@@ -1,0 +1,52 @@
+"""The model-aided x filter: its surge model against the plants, and the DVL failure it fixes."""
+
+import numpy as np
+import pytest
+
+from xauv_mj import tasks
+from xauv_mj.control.noise_robust import noise_robust_policy_kwargs
+from xauv_mj.experiments import runner
+from xauv_mj.sensors.model_aided import SurgeFilter
+from xauv_mj.vehicle.params import VehicleParams
+
+
+@pytest.mark.parametrize("plant", ["mujoco", "paper"])
+def test_surge_model_predicts_the_plants_surge_speed_at_constant_thrust(plant):
+    """Open loop, no measurement: from the plant's start (0.1 m/s) at 4 N with the fins at zero
+    the vehicle speeds up to 0.70 m/s while it pitches to -27 deg; fed the true pitch, heave speed
+    and pitch rate, the filter's prediction follows it (measured: within 1.2 mm/s on MuJoCo, whose
+    rigid body and integrator differ from eq. (3) and the filter's Euler step; 0.9 mm/s on the
+    paper's ODE). 5 mm/s bounds both; the position then drifts 1 cm in 60 s."""
+    env = tasks.load(plant, "nominal", task_kwargs={"time_limit": 60.0})
+    timestep, physics = env.reset(), env.physics
+    kf = SurgeFilter(VehicleParams(), accel_density=1e-5, bias_density=1e-7)
+    kf.reset(float(physics.inertial_position()[0]), 0.0, float(physics.body_velocity()[0]), 0.0)
+    thrust, t_prev, worst = 4.0, physics.time(), 0.0
+    while not timestep.last():
+        theta = physics.pitch()
+        _, _, w, _, q, _ = physics.body_velocity().tolist()
+        timestep = env.step(np.array([thrust, 0.0, 0.0, 0.0, 0.0]))
+        kf.predict(physics.time() - t_prev, theta, w, q, thrust)
+        t_prev = physics.time()
+        worst = max(worst, abs(kf.surge - float(physics.body_velocity()[0])))
+    assert physics.body_velocity()[0] == pytest.approx(0.70, abs=0.01)  # it did speed up
+    assert worst < 5e-3
+    assert kf.position == pytest.approx(float(physics.inertial_position()[0]), abs=0.03)
+
+
+def test_dvl_failure_tracking_holds_under_realistic_sensors():
+    """dvl_failure, realistic preset, the noise-robust variant, seed 0, planar MuJoCo: after the DVL
+    fails for good at 60 s the true mean error from 90 s is 0.059 m (x 4.6 cm, z 3.1 cm; README
+    "Sensors and faults"); with the constant-velocity x filter it was 1.55 m. 0.3 m is half the
+    target (3 x the acoustic fix's 0.2 m) and far below the 1.27 m of a controller that never had it."""
+    log = runner.run(
+        "dvl_failure",
+        "proposed",
+        "mujoco",
+        seed=0,
+        time_limit=120.0,
+        task_kwargs={"sensors": "realistic"},
+        policy_kwargs=noise_robust_policy_kwargs(),
+    ).log
+    steady = log["t"] >= 90.0
+    assert log["error"][steady].mean() < 0.3
