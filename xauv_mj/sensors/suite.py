@@ -213,8 +213,6 @@ class SensorSuite:
         """Advance the planar x filter with the surge model: the DVL's heave speed while valid, else
         the one the depth filter's rate implies (z' = -u sin(theta) + w cos(theta), paper eq. (1))."""
         surge, depth = self._filters[0], self._filters[-1]
-        if self.dvl_valid:
-            w = w_dvl
-        else:
-            w = (float(depth.x[1]) + surge.surge * math.sin(pitch)) / math.cos(pitch)
+        implied = (float(depth.x[1]) + surge.surge * math.sin(pitch)) / math.cos(pitch)
+        w = w_dvl if self.dvl_valid else implied
         surge.predict(h, pitch, w, q, self._thrust)
