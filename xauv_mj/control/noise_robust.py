@@ -14,6 +14,9 @@ and the oscillation cross (f: 6.8 RMS, q_d: 3.1 rad/s RMS). The variant
 - slews its fin commands at the servo's 30 deg/s (ControlOptions.fin_slew_limit), so the commands
   are motions the servo makes and the pitch DOB sees the fins' real angles;
 - lowers the pitch law's reaching gains mu_q = sigma_q to 0.3 and the heading gain k3 to 0.5;
+- lowers the ESO gain k1 of eqs. (10)-(11) to 1.25: the ESO's output u_hat = p_u + k1 x_e carries
+  k1 times the position estimates' noise into alpha and q_d, and with 1.75 the noise keeps the
+  fins at the servo's rate limit 16-29 % of the time, which costs depth (README);
 
 values picked by a sweep on the planar MuJoCo plant with the realistic preset (README): each
 alone leaves the limit cycle, together they remove it.
@@ -33,13 +36,14 @@ F_SMOOTHING = 0.4  # rad, width over which eq. (14)'s pole is smoothed (guidance
 FIN_SLEW_LIMIT = 30.0 * math.pi / 180.0  # rad/s, the realistic preset's servo (sensors/presets.py)
 PITCH_REACHING_GAIN = 0.3  # 1/s, mu_q and sigma_q (Section 4.1: 10)
 HEADING_GAIN = 0.5  # 1/s, k3 (Section 4.1: 2)
+ESO_GAIN = 1.25  # 1/s, k1 (Section 4.1: 1.75)
 
 
 def noise_robust_gains() -> ProposedGains:
-    """Section 4.1's gains with the pitch reaching gains and k3 lowered."""
+    """Section 4.1's gains with the pitch reaching gains, k3 and the ESO gain k1 lowered."""
     base = ProposedGains()
     pitch = dataclasses.replace(base.pitch, mu=PITCH_REACHING_GAIN, sigma=PITCH_REACHING_GAIN)
-    kinematic = dataclasses.replace(KinematicGains(), k3=HEADING_GAIN)
+    kinematic = dataclasses.replace(KinematicGains(), k1=ESO_GAIN, k3=HEADING_GAIN)
     return dataclasses.replace(base, pitch=pitch, kinematic=kinematic)
 
 
