@@ -9,6 +9,7 @@ from xauv_mj.control import guidance
 from xauv_mj.control.controllers import ControlOptions
 from xauv_mj.control.noise_robust import FIN_SLEW_LIMIT, noise_robust_policy_kwargs
 from xauv_mj.experiments import runner
+from xauv_mj.sensors.presets import REALISTIC
 
 _DEG = math.pi / 180.0
 
@@ -54,13 +55,15 @@ def _realistic_run(time_limit):
 
 
 def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
-    """Planar plant, realistic preset, seed 0: README "Sensors and faults" measures 0.061 m mean error
-    after 50 s (x 4.5 cm, z 3.2 cm) against PID's 1.67 m; the bound 0.15 m leaves room for another
-    platform's rounding while staying 4x below the 0.6 m = 3 x the acoustic fix's noise."""
+    """Planar plant, realistic preset, seed 0: README "Sensors and faults" measures 0.056 m mean error
+    after 50 s (x 5.0 cm, z 1.7 cm) against PID's 1.52 m; the bound 0.15 m leaves room for another
+    platform's rounding while staying 4x below the 0.6 m = 3 x the acoustic fix's noise. Depth is
+    held to the issue's target, 3 x the pressure sensor's 1 cm (seeds 0-2: 1.7-2.3 cm)."""
     log = _realistic_run(120.0)
     t = log["t"]
     steady = t >= 50.0
     assert log["error"][steady].mean() < 0.15
+    assert np.abs(log["e_z"][steady]).mean() < 3 * REALISTIC.depth_noise
     # The commands themselves never ask more than the servo's 30 deg/s (the slew inside the law).
     rate = np.abs(np.diff(log["fins_cmd"], axis=0)) / np.diff(t)[:, None]
     assert rate.max() <= FIN_SLEW_LIMIT * (1 + 1e-9)
