@@ -19,7 +19,7 @@ def test_surge_model_predicts_the_plants_surge_speed_at_constant_thrust(plant):
     paper's ODE). 5 mm/s bounds both; the position then drifts 1 cm in 60 s."""
     env = tasks.load(plant, "nominal", task_kwargs={"time_limit": 60.0})
     timestep, physics = env.reset(), env.physics
-    kf = SurgeFilter(VehicleParams(), accel_density=1e-5, bias_density=1e-7)
+    kf = SurgeFilter(VehicleParams(), accel_density=1e-5, bias_density=1e-7, efficiency_density=0.0)
     kf.reset(float(physics.inertial_position()[0]), 0.0, float(physics.body_velocity()[0]), 0.0)
     thrust, t_prev, worst = 4.0, physics.time(), 0.0
     while not timestep.last():

@@ -17,6 +17,9 @@ and the oscillation cross (f: 6.8 RMS, q_d: 3.1 rad/s RMS). The variant
 - lowers the ESO gain k1 of eqs. (10)-(11) to 1.25: the ESO's output u_hat = p_u + k1 x_e carries
   k1 times the position estimates' noise into alpha and q_d, and with 1.75 the noise keeps the
   fins at the servo's rate limit 16-29 % of the time, which costs depth (README);
+- on the 6-DOF plant, lowers the lateral hold's roll damping ratio zeta_phi to 0.3 (its design:
+  0.7): the roll-rate term k_p p, the fastest loop (4.9 rad/s), turns the gyro's noise into fin
+  motion that kept the fins at the rate limit 56 % of the time (README);
 
 values picked by a sweep on the planar MuJoCo plant with the realistic preset (README): each
 alone leaves the limit cycle, together they remove it.
@@ -30,6 +33,7 @@ import math
 
 from xauv_mj.control.controllers import ControlOptions, make_controller
 from xauv_mj.control.gains import KinematicGains, ProposedGains
+from xauv_mj.control.lateral import LateralGains, design_gains
 
 DERIVATIVE_FILTER = 0.3  # s, time constant of the filtered difference quotients
 F_SMOOTHING = 0.4  # rad, width over which eq. (14)'s pole is smoothed (guidance.f_regularized)
@@ -37,6 +41,7 @@ FIN_SLEW_LIMIT = 30.0 * math.pi / 180.0  # rad/s, the realistic preset's servo (
 PITCH_REACHING_GAIN = 0.3  # 1/s, mu_q and sigma_q (Section 4.1: 10)
 HEADING_GAIN = 0.5  # 1/s, k3 (Section 4.1: 2)
 ESO_GAIN = 1.25  # 1/s, k1 (Section 4.1: 1.75)
+ROLL_DAMPING = 0.3  # zeta_phi of the 6-DOF lateral hold (control/lateral.py designs 0.7)
 
 
 def noise_robust_gains() -> ProposedGains:
@@ -60,9 +65,16 @@ def noise_robust_options(
     )
 
 
+def noise_robust_lateral_gains() -> LateralGains:
+    """The 6-DOF hold's gains of :func:`xauv_mj.control.lateral.design_gains` with less roll damping."""
+    return LateralGains(**design_gains(zeta_phi=ROLL_DAMPING))
+
+
 def noise_robust_policy_kwargs() -> dict:
-    """Keywords of :class:`xauv_mj.control.policy.ControllerPolicy` for the variant (proposed only)."""
+    """Keywords of :class:`xauv_mj.control.policy.ControllerPolicy` for the variant (proposed only);
+    the lateral gains act on free (6-DOF) tasks only."""
     return {
         "controller_factory": functools.partial(make_controller, gains=noise_robust_gains()),
         "options": noise_robust_options(),
+        "lateral_gains": noise_robust_lateral_gains(),
     }

@@ -25,6 +25,7 @@ _ACCEL_DENSITY = 1e-3
 # acceleration the model misses, and (m/s^3)^2/Hz of its bias' walk; docs/sensors.md gives the sweep.
 _SURGE_ACCEL_DENSITY = 1e-5
 _SURGE_BIAS_DENSITY = 1e-7
+_THRUST_EFFICIENCY_DENSITY = 1e-4
 _EPS = 1e-9  # s, a sample falls due at t >= t_next - _EPS (control times are sums of 0.02 s)
 
 
@@ -105,7 +106,9 @@ class SensorSuite:
         # (planar: x from the model-aided surge filter, the DVL measuring u itself)
         self._filters = [PositionFilter(_ACCEL_DENSITY) for _ in range(3 if self.free else 2)]
         if not self.free:
-            self._filters[0] = SurgeFilter(self.params, _SURGE_ACCEL_DENSITY, _SURGE_BIAS_DENSITY)
+            self._filters[0] = SurgeFilter(
+                self.params, _SURGE_ACCEL_DENSITY, _SURGE_BIAS_DENSITY, _THRUST_EFFICIENCY_DENSITY
+            )
         self._thrust = 0.0
         self._q = 0.0  # rad/s, the last gyro pitch rate (the surge model's input)
         self._t_prev = None
