@@ -7,6 +7,7 @@ from xauv_mj import tasks
 from xauv_mj.control.noise_robust import noise_robust_policy_kwargs
 from xauv_mj.experiments import runner
 from xauv_mj.sensors.model_aided import SurgeFilter
+from xauv_mj.vehicle.paper_model import f_u
 from xauv_mj.vehicle.params import VehicleParams
 
 
@@ -50,3 +51,23 @@ def test_dvl_failure_tracking_holds_under_realistic_sensors():
     ).log
     steady = log["t"] >= 90.0
     assert log["error"][steady].mean() < 0.3
+
+
+def test_the_thrust_efficiency_state_finds_a_weak_thruster():
+    """A thruster delivering half its command (paper eq. (3) in level flight, the thrust stepping
+    between 2 and 5 N every 5 s), the DVL's 0.026 m/s at 5 Hz measuring u: eta starts at 1 and
+    must settle near 0.5. The DVL's noise, and the bias b taking a share, leave a scatter (seeds
+    0-4: 0.504-0.537); 0.06 bounds it, eight times below the loss."""
+    params, h = VehicleParams(), 0.02
+    rng = np.random.RandomState(0)
+    kf = SurgeFilter(params, accel_density=1e-5, bias_density=1e-7, efficiency_density=1e-4)
+    u = 1.0
+    kf.reset(0.0, 0.04, u, 1e-4)
+    for k in range(round(60.0 / h)):
+        thrust = 2.0 if (k * h) % 10.0 < 5.0 else 5.0
+        kf.predict(h, 0.0, 0.0, 0.0, thrust)
+        u += h * (f_u(params, 0.0, u, 0.0, 0.0) + 0.5 * thrust / params.m_u)  # the truth, eq. (3)
+        if k % 10 == 9:  # a 5 Hz DVL sample
+            kf.update(1, u + rng.normal(0.0, 0.026), 0.026**2)
+    assert kf.thrust_efficiency == pytest.approx(0.5, abs=0.06)
+    assert kf.surge == pytest.approx(u, abs=0.03)
