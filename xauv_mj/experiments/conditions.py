@@ -21,6 +21,8 @@ from xauv_mj.control.noise_robust import NAME
 from xauv_mj.sensors.presets import IDEAL, REALISTIC, scaled_noise
 
 CONTROLLER_ORDER = ("proposed", NAME, "smc", "pid")  # NAME: the noise-robust variant
+# The variant is built for noisy sensors and slow servos: it runs where the sensors are not exact.
+BASELINES = ("proposed", "smc", "pid")
 BREAK_FAILURE_RATE = 0.05  # a controller "breaks" under a condition that fails > 5 % of its episodes
 
 
@@ -33,6 +35,7 @@ class Condition:
     task: str
     options: tuple[tuple[str, Any], ...] = ()
     note: str = ""
+    controllers: tuple[str, ...] = BASELINES  # the ones it runs, in CONTROLLER_ORDER
 
     @property
     def folder(self) -> str:
@@ -59,6 +62,7 @@ CONDITIONS: tuple[Condition, ...] = (
         "random_start",
         (("sensors", "realistic"),),
         note="noise, bias, DVL dropouts and the fault detector on (docs/sensors.md)",
+        controllers=CONTROLLER_ORDER,
     ),
     # Ideal sensors: the jam alone, so that its row and the realistic-sensors row separate the two
     # effects; the fault is unannounced, so the detector must find it in every episode.
@@ -75,6 +79,7 @@ CONDITIONS: tuple[Condition, ...] = (
         "dvl_failure",
         (("fault_time", "random"),),
         note="nominal sinusoid; realistic sensors; 4 dropouts, then the DVL fails for good",
+        controllers=CONTROLLER_ORDER,
     ),
 )
 
@@ -91,14 +96,22 @@ class Sweep:
 
 def _noise(factor: float) -> Condition:
     preset = scaled_noise(REALISTIC, factor, servo_rate_limit=math.inf)
-    return Condition(f"noise x{factor:g}", "mujoco", "random_start", (("sensors", preset),))
+    return Condition(
+        f"noise x{factor:g}", "mujoco", "random_start", (("sensors", preset),), controllers=CONTROLLER_ORDER
+    )
 
 
 def _servo(rate_deg: float) -> Condition:
     preset = dataclasses.replace(
         IDEAL, name=f"servo {rate_deg:g} deg/s", servo_rate_limit=math.radians(rate_deg)
     )
-    return Condition(f"servo {rate_deg:g} deg/s", "mujoco", "random_start", (("sensors", preset),))
+    return Condition(
+        f"servo {rate_deg:g} deg/s",
+        "mujoco",
+        "random_start",
+        (("sensors", preset),),
+        controllers=CONTROLLER_ORDER,
+    )
 
 
 def _uncertainty(percent: float) -> Condition:
@@ -107,9 +120,9 @@ def _uncertainty(percent: float) -> Condition:
     )
 
 
-NOISE_FACTORS = (0.01, 0.03, 0.1, 0.3, 1.0)  # x the realistic preset's noise (docs/sensors.md)
-SERVO_RATES = (240.0, 120.0, 60.0, 30.0)  # deg/s; the realistic preset's servo is 30
-UNCERTAINTY_PERCENT = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0)
+NOISE_FACTORS = (0.03, 0.1, 0.3, 1.0)  # x the realistic preset's noise (docs/sensors.md)
+SERVO_RATES = (120.0, 60.0, 30.0)  # deg/s; the realistic preset's servo is 30
+UNCERTAINTY_PERCENT = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0)  # 20 and 40: rows of CONDITIONS
 
 SWEEPS: tuple[Sweep, ...] = (
     Sweep("sensor noise (servos unlimited)", "x realistic", NOISE_FACTORS, tuple(map(_noise, NOISE_FACTORS))),

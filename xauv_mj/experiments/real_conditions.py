@@ -36,12 +36,12 @@ from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
 from xauv_mj.vehicle.fin_stall import FinStall
 
 
-def _plan(c: Condition, n: int, duration: float | None, controllers: Sequence[str]) -> list:
+def _plan(c: Condition, n: int, duration: float | None, controllers: Sequence[str] | None) -> list:
     return montecarlo.plan(
         c.task,
         n,
         plants=(c.plant,),
-        controllers=controllers,
+        controllers=c.controllers if controllers is None else controllers,
         task_kwargs=dict(c.options),
         time_limit=duration,
     )
@@ -53,7 +53,7 @@ def collect(
     n: int = 100,
     duration: float | None = None,
     conditions: Sequence[Condition] = CONDITIONS,
-    controllers: Sequence[str] = CONTROLLER_ORDER,
+    controllers: Sequence[str] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
     """The rows already in ``out`` for every condition (none run): a report of a partial run."""
     out = Path(out)
@@ -71,9 +71,10 @@ def run_conditions(
     backend: str = "local",
     duration: float | None = None,
     conditions: Sequence[Condition] = CONDITIONS,
-    controllers: Sequence[str] = CONTROLLER_ORDER,
+    controllers: Sequence[str] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
-    """The Monte Carlo rows of every condition (resuming what ``out`` already holds)."""
+    """The Monte Carlo rows of every condition (resuming what ``out`` already holds); ``controllers``
+    replaces each condition's own (Condition.controllers)."""
     from xauv_mj.experiments.mc_figures import write_figures
 
     out = ensure_writable_dir(out)
