@@ -115,7 +115,7 @@ def test_sweep_levels_shared_with_the_conditions_run_once():
     assert not set(conditions.SWEEP_CONDITIONS) & set(conditions.CONDITIONS)
     every = [c for s in conditions.SWEEPS for c in s.conditions]
     assert set(every) - set(conditions.SWEEP_CONDITIONS) == {
-        c for c in conditions.CONDITIONS if c.name in ("uncertainty 20 %", "uncertainty 40 %")
+        c for c in conditions.CONDITIONS if c.name == "uncertainty 20 %"
     }
     names = [c.name for c in (*conditions.CONDITIONS, *conditions.SWEEP_CONDITIONS)]
     assert len(set(names)) == len(names)  # one result folder each

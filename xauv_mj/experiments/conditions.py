@@ -55,7 +55,6 @@ CONDITIONS: tuple[Condition, ...] = (
         "random_start",
         (("uncertainty", 0.2), ("current", (-0.3, 0.0, 0.0)), ("fin_stall", True)),
     ),
-    Condition("uncertainty 40 %", "mujoco", "random_start", (("uncertainty", 0.4),)),
     Condition(
         "realistic sensors",
         "mujoco",
@@ -122,7 +121,7 @@ def _uncertainty(percent: float) -> Condition:
 
 NOISE_FACTORS = (0.03, 0.1, 0.3, 1.0)  # x the realistic preset's noise (docs/sensors.md)
 SERVO_RATES = (120.0, 60.0, 30.0)  # deg/s; the realistic preset's servo is 30
-UNCERTAINTY_PERCENT = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0)  # 20 and 40: rows of CONDITIONS
+UNCERTAINTY_PERCENT = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0)  # 20: a row of CONDITIONS
 
 SWEEPS: tuple[Sweep, ...] = (
     Sweep("sensor noise (servos unlimited)", "x realistic", NOISE_FACTORS, tuple(map(_noise, NOISE_FACTORS))),
