@@ -341,8 +341,8 @@ def add_subcommand(subparsers) -> None:
     p.add_argument(
         "--n-sweep",
         type=int,
-        default=20,
-        help="episodes per sweep level and controller (default 20; 0: no sweeps)",
+        default=10,
+        help="episodes per sweep level and controller (default 10; 0: no sweeps)",
     )
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument("--out", default="real_conditions", help="result folder (rerun to resume)")
