@@ -165,7 +165,7 @@ def test_a_trim_that_does_not_verify_raises(solver, monkeypatch):
         solver.model, "residual", lambda x, s, q=0.0, g=0.0: real(x, s, q, g) + 10.0 * RESIDUAL_TOL
     )
     with pytest.raises(TrimNotConverged, match="does not verify"):
-        solver._verified(trim_vector(trim), [0, 1, 2, 3], 1.0, (0.0, 0.0), ())
+        solver._verified(trim_vector(trim), np.zeros(8), [0, 1, 2, 3], 1.0, (0.0, 0.0), (), "upright")
 
 
 def test_an_unconverged_solve_beyond_the_limit_says_so(solver, monkeypatch):
@@ -183,3 +183,50 @@ def test_an_unconverged_solve_beyond_the_limit_says_so(solver, monkeypatch):
     with pytest.raises(TrimNotConverged, match="did not converge"):
         solver.solve({1: 10 * DEG}, 1.0)
     assert isinstance(solver.solve({2: 30 * DEG}, 1.0), Trim)
+
+
+def test_case7_has_an_inverted_trim_that_holds_open_loop_until_roll_diverges(solver):
+    """Fin 1 stuck at +30 deg: no upright trim, an inverted one (roll -176 deg). Held open-loop on the
+    6-DOF plant it stays for 2 s with the level test's bound 1e-5; it is roll-unstable (CG above the
+    CB), and the residual grows at the hydrostatic rate sqrt(W z_g / J_x), J_x = I_xx - K_pdot =
+    0.247 kg m^2: 4.87 rad/s, measured from 2 s to 3 s within 5 % (the fins and pitch couple in)."""
+    stuck = {1: 30 * DEG}
+    assert isinstance(solver.solve(stuck, 1.0), Infeasible)
+    trim = solver.solve(stuck, 1.0, branch="inverted")
+    assert isinstance(trim, Trim) and trim.branch == "inverted"
+    assert abs(trim.roll) > 170 * DEG and trim.fin_margin > 10 * DEG
+    assert solver.solve(stuck, 1.0, branch="best") == trim
+    physics = load_physics("free", stuck_fins=stuck)
+    set_trim_state(physics, trim_vector(trim), 1.0)
+    growth = []
+    for k in range(150):
+        physics.step(4)
+        if k < 100:
+            assert np.max(np.abs(physics.data.qacc[:6])) < 1e-5
+        if k in (99, 149):
+            growth.append(np.max(np.abs(physics.data.qacc[:6])))
+    lat = LateralParams()
+    rate = math.sqrt(P.W * P.z_g / (lat.I_xx - lat.K_pdot))
+    assert math.log(growth[1] / growth[0]) == pytest.approx(rate, rel=0.05)
+
+
+def test_fault_free_best_branch_is_the_unchanged_upright_trim(solver):
+    """Fault-free the upright trim keeps the most margin (17.4 deg against 13.4 deg inverted), so
+    "best" returns it, equal to the default solve."""
+    upright = solver.solve({}, 1.0)
+    assert upright.branch == "upright" and solver.solve({}, 1.0, branch="best") == upright
+    inverted = solver.solve({}, 1.0, branch="inverted")
+    assert inverted.fin_margin < upright.fin_margin
+    assert upright.fin_margin == pytest.approx(17.42 * DEG, abs=0.01 * DEG)
+
+
+def test_no_branch_has_a_trim_names_both_binding_constraints(solver):
+    """Four fins at +30 deg: neither branch balances the yaw moment; "best" says so for both."""
+    result = solver.solve(dict.fromkeys((1, 2, 3, 4), 30 * DEG), 1.0, branch="best")
+    assert isinstance(result, Infeasible) and result.branch == "upright"
+    assert "inverted: yaw moment N binds" in result.detail
+
+
+def test_an_unknown_branch_is_refused(solver):
+    with pytest.raises(ValueError, match="'sideways'"):
+        solver.solve({}, 1.0, branch="sideways")

@@ -10,6 +10,14 @@ lift, buoyancy B, fin forces, the propeller's roll torque, the exact added mass)
 the unbalanced wrench (M + J^T M_A J)(qacc - qacc_path) on the free joint, in newtons and newton
 metres: it is zero exactly when the plant would stay on the path.
 
+Two branches (:data:`BRANCHES`): upright, roll within ROLL_LIMIT of level, and inverted, within it
+of pi (rolled over: the body-frame loads do not depend on roll, only gravity and buoyancy rotate).
+Where a fin is stuck at a positive angle the upright branch can run out of fin and the inverted one
+not (fin 1 at +30 deg: upright needs 55 deg of fin 3, inverted keeps 12.9 deg of margin), and the
+reverse for negative angles. ``solve(branch=...)`` solves one, or "best" both, keeping the one with
+more margin. Inverted, the CG is above the CB: roll diverges at sqrt(W z_g / J_x) = 4.9 rad/s
+open-loop, so only a roll hold keeps the vehicle there (:mod:`xauv_mj.control.inverted_flight`).
+
 Unknowns: roll phi (the hydrostatic stiffness W z_g absorbs a roll moment), pitch theta (with the
 path it sets the angle of attack alpha), the heading offset psi from the path (with the path it
 sets the sideslip beta: a crab), the free fins and the thrust. Among the trims the solver keeps
@@ -17,7 +25,8 @@ the one with the most fin margin, min max_i |delta_i| over the free fins (a smal
 breaks ties): the busiest fin saturates first when the controller adds its tracking and
 disturbance demands, and a saturated fin loses an axis; the minimum of sum delta^2 can leave one
 fin near its limit to spare the others. If no trim exists within the limits the solver relaxes
-the fin limit, then the equations themselves, and reports which constraint binds and by how much (:class:`Infeasible`). Every trim returned has been re-evaluated and meets
+the fin limit, then the equations themselves, and reports which constraint binds and by how much
+(:class:`Infeasible`). Every trim returned has been re-evaluated and meets
 the equations to :data:`RESIDUAL_TOL`; a solve that does not converge raises
 :class:`TrimNotConverged`.
 """
@@ -44,7 +53,15 @@ from xauv_mj.vehicle.params import FinGeometry, LateralParams, VehicleParams
 from xauv_mj.vehicle.physics import FIN_NAMES, AUVPhysics, load_physics
 
 _DEG = math.pi / 180.0
-ROLL_LIMIT = 60.0 * _DEG  # rad: beyond it the X-fins' roles swap and the hull's lift model fails
+# rad: each branch's roll stays within this of its attitude (level, or rolled over). The loads are
+# body-frame and do not depend on roll (only gravity and buoyancy rotate with it), so the bound is
+# not a validity limit of the model: it keeps the two branches apart and the fin roles distinct.
+ROLL_LIMIT = 60.0 * _DEG
+# The two families of trims: the roll each one is centred on. Rolled over, the pitch pattern the
+# positive buoyancy needs flips its sign in the body frame, so a fin stuck trailing-edge positive
+# becomes the trim's own sign (README.md, "6-DOF trim map"); the CG is then above the CB and roll is
+# hydrostatically unstable (the roll hold must hold it).
+BRANCHES = {"upright": 0.0, "inverted": math.pi}
 PITCH_LIMIT = 30.0 * _DEG  # rad
 HEADING_LIMIT = 30.0 * _DEG  # rad, crab angle off the path
 RESIDUAL_TOL = 1e-6  # N or N m: a verified trim's largest unbalanced force or moment
@@ -83,12 +100,13 @@ class Trim:
     residual: tuple[float, ...]  # the six unbalanced N / N m of :data:`EQUATIONS`
     feasible: bool = True
     path_angle: float = 0.0  # rad, the path's descent angle (0: level)
+    branch: str = "upright"  # a key of BRANCHES
 
     def summary(self) -> str:
         """One line in degrees and newtons."""
         fins = ", ".join(f"{math.degrees(d):+.2f}" for d in self.fins)
         return (
-            f"trim at U = {self.speed:g} m/s: roll {math.degrees(self.roll):+.2f} deg, pitch "
+            f"{self.branch} trim at U = {self.speed:g} m/s: roll {math.degrees(self.roll):+.2f} deg, pitch "
             f"{math.degrees(self.pitch):+.2f} deg, heading {math.degrees(self.heading):+.2f} deg, "
             f"alpha {math.degrees(self.alpha):+.2f} deg, sideslip {math.degrees(self.beta):+.2f} deg, "
             f"fins [{fins}] deg, thrust {self.thrust:.3f} N, fin margin "
@@ -108,10 +126,11 @@ class Infeasible:
     unit: str  # "deg", "N" or "N m"
     detail: str
     feasible: bool = False
+    branch: str = "upright"  # a key of BRANCHES
 
     def summary(self) -> str:
         """One line naming the binding constraint."""
-        return f"no trim at U = {self.speed:g} m/s: {self.binding} binds, {self.detail}"
+        return f"no {self.branch} trim at U = {self.speed:g} m/s: {self.binding} binds, {self.detail}"
 
 
 class TrimModel:
@@ -234,38 +253,50 @@ class TrimSolver:
         speed: float = 1.0,
         path_rate: float = 0.0,
         path_angle: float = 0.0,
+        branch: str = "upright",
     ) -> Trim | Infeasible:
         """The trim at ``speed`` (m/s), ``path_rate`` (rad/s, nose-up) and ``path_angle`` (rad,
-        descending) with ``stuck_fins`` {fin: rad}."""
+        descending) with ``stuck_fins`` {fin: rad} on ``branch``: a key of :data:`BRANCHES`, or
+        "best", the trim of the two with the most fin margin (where neither has one, the upright
+        branch's binding constraint, with the inverted one's in its detail)."""
         stuck = check_stuck_fins(stuck_fins, self.fin_max)
         speed = check_speed(speed)
         check_finite("path_rate (rad/s)", path_rate)
         check_finite("path_angle (rad)", path_angle)
-        path = (path_rate, path_angle)
+        if branch == "best":
+            up, down = (self._solve_branch(stuck, speed, (path_rate, path_angle), b) for b in BRANCHES)
+            return best_of(up, down)
+        if branch not in BRANCHES:
+            raise ValueError(f"branch must be one of {[*BRANCHES, 'best']}, got {branch!r}")
+        return self._solve_branch(stuck, speed, (path_rate, path_angle), branch)
+
+    def _solve_branch(self, stuck, speed, path, branch) -> Trim | Infeasible:
+        """The max-margin trim of one branch, or its binding constraint."""
         key = tuple(sorted(stuck.items()))
         free = [i for i in range(N_FINS) if (i + 1) not in stuck]
         base = np.zeros(8)
+        base[0] = BRANCHES[branch]  # the roll the branch is centred on (its bounds and start)
         for k, a in stuck.items():
             base[2 + k] = a
         x, s, converged = self._min_max_fin(base, free, speed, path)
         if x is None:
-            return self._no_balance(base, free, speed, path, key)
+            return self._no_balance(base, free, speed, path, key, branch)
         residual = self.model.residual(x, speed, *path)
         if np.max(np.abs(residual)) > RESIDUAL_TOL:
             raise TrimNotConverged(
-                f"trim of {key} at {speed} m/s: the solver stopped with residual {residual.tolist()!r}"
+                f"{branch} trim of {key} at {speed} m/s: the solver stopped with residual {residual.tolist()!r}"
             )
         blocked = self._limit_binding(s, free)
         if blocked is not None and not converged:
             # a balance beyond the fin limit that is not the optimum proves nothing
             raise TrimNotConverged(
-                f"trim of {key} at {speed} m/s: SLSQP did not converge; its balance needs "
+                f"{branch} trim of {key} at {speed} m/s: SLSQP did not converge; its balance needs "
                 f"{math.degrees(s):.1f} deg of fin, which does not show that no trim exists"
             )
         if blocked is not None:
             binding, excess, unit, detail = blocked
-            return Infeasible(speed, path_rate, key, binding, excess, unit, detail)
-        return self._verified(x, free, speed, path, key)
+            return Infeasible(speed, path[0], key, binding, excess, unit, detail, branch=branch)
+        return self._verified(x, base, free, speed, path, key, branch)
 
     def _limit_binding(self, s, free) -> tuple[str, float, str, str] | None:
         """The fin limit, if the relaxed optimum's busiest free fin s (rad) exceeds it, else None."""
@@ -275,7 +306,9 @@ class TrimSolver:
         return None
 
     def _bounds(self, base, free, fin_bound: float, thrust_bound: float) -> list[tuple[float, float]]:
-        b = [(-ROLL_LIMIT, ROLL_LIMIT), (-PITCH_LIMIT, PITCH_LIMIT), (-HEADING_LIMIT, HEADING_LIMIT)]
+        """Bounds of the unknowns: roll within ROLL_LIMIT of the branch's base[0], stuck fins fixed."""
+        roll = (base[0] - ROLL_LIMIT, base[0] + ROLL_LIMIT)
+        b = [roll, (-PITCH_LIMIT, PITCH_LIMIT), (-HEADING_LIMIT, HEADING_LIMIT)]
         for i in range(N_FINS):
             b.append((-fin_bound, fin_bound) if i in free else (base[3 + i], base[3 + i]))
         b.append((-thrust_bound, thrust_bound))
@@ -297,7 +330,7 @@ class TrimSolver:
         z0 = np.append(x0, _RELAXED_FIN if free else 0.0)
 
         def objective(z):
-            return z[8] + 1e-3 * (z[idx] @ z[idx] + z[0] ** 2 + z[2] ** 2)
+            return z[8] + 1e-3 * (z[idx] @ z[idx] + (z[0] - base[0]) ** 2 + z[2] ** 2)
 
         constraints = [
             {"type": "eq", "fun": lambda z: eq_scale * self.model.residual(z[:8], speed, *path)},
@@ -322,12 +355,12 @@ class TrimSolver:
 
     @staticmethod
     def _starts(z0):
-        """Starting points: level. Over the map's 202 stuck sets at 1 m/s every trim was found from
-        it, and a second start rolled 20 deg to port never found another; it is kept as a
-        generator so that a vehicle with two branches can add one."""
+        """Starting points: the branch's attitude, level or rolled over (z0's roll). Over the map's
+        202 stuck sets at 1 m/s every upright trim was found from level, and a second start rolled
+        20 deg to port never found another; every inverted trim of the map was found from roll pi."""
         yield z0
 
-    def _no_balance(self, base, free, speed, path, key) -> Infeasible:
+    def _no_balance(self, base, free, speed, path, key, branch) -> Infeasible:
         """No balance even with the fin limit relaxed: the thrust limit if full thrust falls short in
         surge, else the equation the best state within every limit leaves most unbalanced."""
         bounds = np.array(self._bounds(base, free, self.fin_max, self.thrust_max))
@@ -349,16 +382,17 @@ class TrimSolver:
         x[~fixed] = res.x
         if k == 0 and abs(x[7]) >= self.thrust_max - 1e-6:
             detail = f"full thrust {x[7]:+.2f} N leaves {r[0]:+.3f} N of surge force unbalanced"
-            return Infeasible(speed, path[0], key, "thrust limit", float(abs(r[0])), "N", detail)
+            return Infeasible(speed, path[0], key, "thrust limit", float(abs(r[0])), "N", detail, branch=branch)
         detail = (
             f"the best state within every limit leaves {r[k]:+.3f} {unit} of {EQUATIONS[k]} "
             f"(all residuals {np.round(r, 3).tolist()})"
         )
-        return Infeasible(speed, path[0], key, EQUATIONS[k], float(abs(r[k])), unit, detail)
+        return Infeasible(speed, path[0], key, EQUATIONS[k], float(abs(r[k])), unit, detail, branch=branch)
 
-    def _verified(self, x, free, speed, path, key) -> Trim:
-        """The Trim of x after checking it again: bounds and the six equations."""
-        lim = np.array(self._bounds(x, free, self.fin_max, self.thrust_max))
+    def _verified(self, x, base, free, speed, path, key, branch) -> Trim:
+        """The Trim of x after checking it again: bounds and the six equations; roll in (-pi, pi]."""
+        lim = np.array(self._bounds(base, free, self.fin_max, self.thrust_max))
+        lim[3:7] = np.array(self._bounds(x, free, self.fin_max, self.thrust_max))[3:7]  # stuck fins: x's
         if np.any(x < lim[:, 0] - 1e-9) or np.any(x > lim[:, 1] + 1e-9):
             raise TrimNotConverged(f"trim of {key} at {speed} m/s left its bounds: {x.tolist()!r}")
         residual = self.model.residual(x, speed, *path)
@@ -371,7 +405,7 @@ class TrimSolver:
             path_rate=float(path[0]),
             path_angle=float(path[1]),
             stuck=key,
-            roll=float(x[0]),
+            roll=float(math.remainder(x[0], 2.0 * math.pi)),
             pitch=float(x[1]),
             heading=float(x[2]),
             alpha=alpha,
@@ -381,7 +415,17 @@ class TrimSolver:
             fin_margin=float(self.fin_max - busiest),
             thrust_margin=float(self.thrust_max - abs(x[7])),
             residual=tuple(float(v) for v in residual),
+            branch=branch,
         )
+
+
+def best_of(upright: Trim | Infeasible, inverted: Trim | Infeasible) -> Trim | Infeasible:
+    """The better of two branches' results: the trim with more fin margin; where there is no trim,
+    the upright branch's binding constraint, the inverted one's appended to its detail."""
+    trims = [r for r in (upright, inverted) if isinstance(r, Trim)]
+    if trims:
+        return max(trims, key=lambda t: t.fin_margin)
+    return dataclasses.replace(upright, detail=f"{upright.detail}; inverted: {inverted.binding} binds, {inverted.detail}")
 
 
 def solve_trim(
