@@ -382,7 +382,9 @@ class TrimSolver:
         x[~fixed] = res.x
         if k == 0 and abs(x[7]) >= self.thrust_max - 1e-6:
             detail = f"full thrust {x[7]:+.2f} N leaves {r[0]:+.3f} N of surge force unbalanced"
-            return Infeasible(speed, path[0], key, "thrust limit", float(abs(r[0])), "N", detail, branch=branch)
+            return Infeasible(
+                speed, path[0], key, "thrust limit", float(abs(r[0])), "N", detail, branch=branch
+            )
         detail = (
             f"the best state within every limit leaves {r[k]:+.3f} {unit} of {EQUATIONS[k]} "
             f"(all residuals {np.round(r, 3).tolist()})"
@@ -425,7 +427,9 @@ def best_of(upright: Trim | Infeasible, inverted: Trim | Infeasible) -> Trim | I
     trims = [r for r in (upright, inverted) if isinstance(r, Trim)]
     if trims:
         return max(trims, key=lambda t: t.fin_margin)
-    return dataclasses.replace(upright, detail=f"{upright.detail}; inverted: {inverted.binding} binds, {inverted.detail}")
+    return dataclasses.replace(
+        upright, detail=f"{upright.detail}; inverted: {inverted.binding} binds, {inverted.detail}"
+    )
 
 
 def solve_trim(
