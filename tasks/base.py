@@ -67,6 +67,21 @@ def default_trajectory() -> Sinusoid:
     return Sinusoid()
 
 
+def check_initial_roll(roll, free: bool) -> float:
+    """The start's roll (rad) if finite, within [-pi, pi] and 0 unless ``free``; else ValueError.
+
+    A start rolled over (pi) launches the vehicle inverted: with a fault known before launch
+    (the paper's assumption, Section 4.4) the inverted trim may be the only one
+    (:mod:`xauv_mj.control.inverted_flight`)."""
+    if isinstance(roll, bool) or not isinstance(roll, (int, float)) or not math.isfinite(roll):
+        raise ValueError(f"initial_roll must be a finite number of radians, got {roll!r}")
+    if abs(roll) > math.pi:
+        raise ValueError(f"initial_roll must be within [-pi, pi] rad, got {roll!r}")
+    if roll and not free:
+        raise ValueError(f"initial_roll = {roll!r} rad needs a free (6-DOF) task; this plant has no roll")
+    return float(roll)
+
+
 class TrackingTask(control.Task):
     """Follow a vertical-plane reference under a scenario's disturbances and stuck fins."""
 
@@ -82,7 +97,9 @@ class TrackingTask(control.Task):
         sensors: Any = "ideal",
         faults: tuple[Fault, ...] = (),
         dvl_outages: tuple[tuple[float, float], ...] = (),
+        initial_roll: float = 0.0,
     ):
+        self.initial_roll = check_initial_roll(initial_roll, free)
         if not isinstance(random, np.random.RandomState):
             random = np.random.RandomState(random)
         self._random = random
@@ -141,7 +158,10 @@ class TrackingTask(control.Task):
         if self.scenario.uncertainty:  # drawn after the start, so a nominal task draws as before
             self.perturbation = Uncertainty(self.scenario.uncertainty).sample(self._random)
             physics.set_perturbation(self.perturbation)
-        physics.set_planar_state(state)
+        if self.initial_roll:  # only free tasks have one (check_initial_roll)
+            physics.set_planar_state(state, roll=self.initial_roll)
+        else:
+            physics.set_planar_state(state)
         if self._suite is not None:
             self._suite.reset_state()
         if self._actuators is not None:

@@ -50,6 +50,7 @@ def make_environment(
     sensors: Any = "ideal",
     faults: tuple = (),
     dvl_outages: tuple = (),
+    initial_roll: float = 0.0,
 ) -> control.Environment:
     """A control.Environment for ``scenario`` on the physics ``make_physics`` builds.
 
@@ -80,6 +81,7 @@ def make_environment(
         sensors=sensors,
         faults=tuple(faults),
         dvl_outages=tuple(dvl_outages),
+        initial_roll=initial_roll,
     )
     return control.Environment(physics, task, time_limit=scenario.time_limit, **environment_kwargs)
 
@@ -99,6 +101,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
             uncertainty=None,
             fin_stall=None,
             sensors="ideal",
+            initial_roll=0.0,
         ):
             return make_environment(
                 scenarios.with_conditions(sc, current=current, uncertainty=uncertainty, fin_stall=fin_stall),
@@ -111,6 +114,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
                 params=params,
                 environment_kwargs=environment_kwargs,
                 sensors=sensors,
+                initial_roll=initial_roll,
             )
 
         factory.__name__ = factory.__qualname__ = sc.name

@@ -53,21 +53,34 @@ def test_entry_reports_the_trim_or_the_binding_constraint():
     solver = TrimSolver()
     ok = entry(solver, {2: 30.0}, 1.0)
     assert ok["feasible"] and ok["fins"][1] == pytest.approx(30.0)
-    assert "trim: roll" in describe(ok)
-    bad = entry(solver, {1: 10.0}, 1.0)
-    assert not bad["feasible"] and bad["binding"] == "fin limit"
-    assert "fin limit binds by 5.17 deg" in describe(bad)
+    assert ok["branch"] == "upright" and "upright trim: roll" in describe(ok)
+    case5 = entry(solver, {1: 10.0}, 1.0)  # no upright trim (5.17 deg of fin short): the inverted one
+    assert case5["feasible"] and case5["branch"] == "inverted" and abs(case5["roll"]) > 170.0
+    assert case5["margin"] == pytest.approx(8.68, abs=0.01)
+    bad = entry(solver, dict.fromkeys((1, 2, 3, 4), 30.0), 1.0)
+    assert (
+        not bad["feasible"] and bad["binding"] == "yaw moment N" and "inverted: yaw moment N" in bad["detail"]
+    )
 
 
 def test_cli_prints_the_trim_and_exits_0(capsys):
     assert cli.main(["trim", "1:10", "--speed", "1.5"]) == 0
     out = capsys.readouterr().out
-    assert "stuck 1:+10 deg at 1.5 m/s: trim" in out and "fin margin 6.34 deg" in out
+    assert "stuck 1:+10 deg at 1.5 m/s: upright trim" in out and "fin margin 6.34 deg" in out
 
 
 def test_cli_prints_the_binding_constraint_and_exits_1(capsys):
-    assert cli.main(["trim", "1:10"]) == 1
-    assert "no trim: fin limit binds" in capsys.readouterr().out
+    assert cli.main(["trim", "1:-30", "2:-30", "3:-30"]) == 1
+    assert "no trim:" in capsys.readouterr().out
+
+
+def test_cli_case7_has_an_inverted_trim_along_the_sinusoid(capsys):
+    """Fin 1 at +30 deg (case 7, the limit itself: 30 parses): inverted, 12.89 deg of margin level
+    and 11.26 deg along the sinusoid (the solver's numbers to 0.01 deg)."""
+    assert cli.main(["trim", "1:30", "--sinusoid"]) == 0
+    out = capsys.readouterr().out
+    assert "inverted trim: roll -176.10 deg" in out and "fin margin 12.89 deg" in out
+    assert "(inverted): a trim at every phase; least fin margin 11.26 deg" in out
 
 
 @pytest.mark.parametrize(

@@ -34,7 +34,7 @@ from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controlle
 from xauv_mj.control.fault_detection import DetectorSettings, FinFaultDetector
 from xauv_mj.control.lateral import LateralGains, LateralHold
 from xauv_mj.control.trajectory import Sinusoid
-from xauv_mj.control.trim_references import TrimCentredAllocator, trim_references
+from xauv_mj.control.trim_references import TrimCentredAllocator, TrimReferences, trim_references
 from xauv_mj.vehicle.params import VehicleParams
 
 
@@ -69,7 +69,8 @@ class ControllerPolicy:
     trim_schedule : with stuck fins, take the hold's roll and heading references and the
         allocator's centre from the 6-DOF trim of the stuck fins at the path's speed
         (:mod:`xauv_mj.control.trim_references`); without, today's hold. Off by default, which
-        keeps today's logs.
+        keeps today's logs. A :class:`~xauv_mj.control.trim_references.TrimReferences` is taken
+        as it is (:mod:`xauv_mj.control.inverted_flight` passes the inverted trim's).
     fault_detection : False (off), True or a
         :class:`~xauv_mj.control.fault_detection.DetectorSettings`; ``for_environment`` turns it on
         for tasks with sensors other than ideal or with faults, with the servo's slew limit.
@@ -102,7 +103,7 @@ class ControllerPolicy:
         lateral_gains: LateralGains | None = None,
         axis_weights: Any = None,
         demand_limit: float | None = 2.0,
-        trim_schedule: bool = False,
+        trim_schedule: bool | TrimReferences = False,
         fault_detection: DetectorSettings | bool = False,
         use_dvl: bool = False,
     ):
@@ -133,7 +134,9 @@ class ControllerPolicy:
         self.trim_references = None
         if trim_schedule and not lateral_hold:
             raise ValueError("trim_schedule=True needs the lateral hold of a free (6-DOF) task")
-        if trim_schedule and stuck:
+        if isinstance(trim_schedule, TrimReferences):  # given, e.g. by the inverted-flight policy
+            self.trim_references = trim_schedule
+        elif trim_schedule and stuck:
             # Only with a fault: fault-free, today's hold is better (case 2 on the 6-DOF plant:
             # 0.79 cm today, 0.90 cm with the trim's roll reference and centred allocator).
             self.trim_references = trim_references(stuck, _path_speed(trajectory))

@@ -138,19 +138,49 @@ class DepthChange(Trajectory):
         _check_fields(self, positive=("duration", "speed"))
 
     def derivatives(self, t):
-        T = self.duration
-        s = (t - self.t0) / T
+        h, h1, h2 = _smoothstep(t - self.t0, self.duration)
         dz = self.z1 - self.z0
-        if s <= 0.0:
-            h, h1, h2 = 0.0, 0.0, 0.0
-        elif s >= 1.0:
-            h, h1, h2 = 1.0, 0.0, 0.0
-        else:
-            # quintic smoothstep 10s^3 - 15s^4 + 6s^5: zero slope and curvature at both ends
-            h = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
-            h1 = 30.0 * s * s * (1.0 - s) ** 2 / T
-            h2 = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (T * T)
         return (self.speed * t, self.z0 + dz * h, self.speed, dz * h1, 0.0, dz * h2)
+
+
+def _smoothstep(t: float, T: float) -> tuple[float, float, float]:
+    """The quintic smoothstep h = 10s^3 - 15s^4 + 6s^5, s = t / T clipped to [0, 1], and its first
+    and second time derivatives: zero slope and curvature at both ends."""
+    s = t / T
+    if s <= 0.0:
+        return 0.0, 0.0, 0.0
+    if s >= 1.0:
+        return 1.0, 0.0, 0.0
+    h = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+    return h, 30.0 * s * s * (1.0 - s) ** 2 / T, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (T * T)
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry(Trajectory):
+    """A path entered from depth z0: ``path`` offset by z0 - z_path(0) at t = 0, the offset fading out
+    with the quintic smoothstep over ``duration`` (s); the path itself afterwards."""
+
+    path: Trajectory
+    z0: float = 7.0  # m, depth at t = 0
+    duration: float = 40.0  # s
+
+    def __post_init__(self):
+        if not isinstance(self.path, Trajectory):
+            raise ValueError(f"Entry.path must be a Trajectory, got {self.path!r}")
+        for name in ("z0", "duration"):
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Real) and math.isfinite(value)) or (
+                name == "duration" and value <= 0
+            ):
+                raise ValueError(
+                    f"Entry.{name} must be a finite number{' > 0' * (name == 'duration')}, got {value!r}"
+                )
+
+    def derivatives(self, t):
+        x, z, xd, zd, xdd, zdd = self.path.derivatives(t)
+        h, h1, h2 = _smoothstep(t, self.duration)
+        offset = self.z0 - self.path.derivatives(0.0)[1]
+        return (x, z + offset * (1.0 - h), xd, zd - offset * h1, xdd, zdd - offset * h2)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -11,6 +11,10 @@ at up to atan(a omega / U) = 5.7 deg and curves at up to a omega^2 = 0.01 rad/s,
 hydrostatic pitch moment of a climbing attitude costs fin. :func:`sinusoid_entry` solves the trim
 of the path's state (speed, path angle, path rate) at :data:`SINUSOID_PHASES` and keeps the least
 margin: the map's verdict on the path the controllers fly, beside the straight-and-level one.
+
+Each row's trim is the upright one where it exists, else the inverted one, rolled over
+(:func:`map_trim`); the row says which (``branch``), and along the sinusoid the same branch is
+solved.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.errors import check_fin_number, check_stuck_fins
 from xauv_mj.vehicle.params import VehicleParams
-from xauv_mj.vehicle.trim import Trim, TrimNotConverged, TrimSolver, check_speed
+from xauv_mj.vehicle.trim import Infeasible, Trim, TrimNotConverged, TrimSolver, best_of, check_speed
 
 PAPER_SPEED = 1.0  # m/s, Section 4.2's sinusoid x_d = t
 SPEEDS = (PAPER_SPEED, 0.75, 1.25, 1.5)  # m/s
@@ -51,7 +55,8 @@ def parse_stuck(items: Iterable[str]) -> dict[int, float]:
         fin = check_fin_number(fin)
         if fin in out:
             raise ValueError(f"fin {fin} is stuck twice in {list(items)!r}")
-        if not (math.isfinite(angle) and abs(angle) <= _FIN_MAX_DEG):
+        # 1e-9 deg: the limit's own rounding (radians to degrees gives 29.999999999999996)
+        if not (math.isfinite(angle) and abs(angle) <= _FIN_MAX_DEG + 1e-9):
             raise ValueError(
                 f"stuck angle of fin {fin} is {angle_text} deg, beyond the limit +-{_FIN_MAX_DEG:g} deg"
             )
@@ -64,17 +69,30 @@ def to_radians(stuck_deg: Mapping[int, float]) -> dict[int, float]:
     return check_stuck_fins({k: math.radians(v) for k, v in stuck_deg.items()}, VehicleParams().fin_max)
 
 
+def map_trim(solver: TrimSolver, stuck: Mapping[int, float], speed: float) -> Trim | Infeasible:
+    """The map's trim of ``stuck`` {fin: rad} at ``speed`` (m/s): the upright one where it exists,
+    else the inverted one (:func:`xauv_mj.vehicle.trim.best_of`: where neither, both binding
+    constraints). Upright first, not by margin: every task launches upright, and inverted the
+    vehicle is roll-unstable and needs a launch rolled over (:mod:`xauv_mj.control.inverted_flight`);
+    whether a trim exists is the same either way."""
+    upright = solver.solve(stuck, speed)
+    if isinstance(upright, Trim):
+        return upright
+    return best_of(upright, solver.solve(stuck, speed, branch="inverted"))
+
+
 def entry(solver: TrimSolver, stuck_deg: Mapping[int, float], speed: float) -> dict:
     """One row of the map: the stuck set, the speed and the trim's numbers or its binding constraint."""
     row = {"stuck": dict(stuck_deg), "speed": speed, "feasible": False}
     try:
-        result = solver.solve(to_radians(stuck_deg), speed)
+        result = map_trim(solver, to_radians(stuck_deg), speed)
     except TrimNotConverged as e:  # said so, in the row: neither a trim nor a binding constraint
         row.update(binding="solver did not converge", excess=math.nan, unit="", detail=str(e))
         return row
     row["feasible"] = result.feasible
     if isinstance(result, Trim):
         row.update(
+            branch=result.branch,
             roll=math.degrees(result.roll),
             pitch=math.degrees(result.pitch),
             heading=math.degrees(result.heading),
@@ -95,15 +113,18 @@ def _margin(result) -> float:
     return -result.excess if result.binding == "fin limit" else math.nan
 
 
-def sinusoid_entry(solver: TrimSolver, stuck_deg: Mapping[int, float], trajectory: Sinusoid) -> dict:
-    """The trim of ``stuck_deg`` along ``trajectory`` at :data:`SINUSOID_PHASES`: whether one exists
-    at every phase, the least fin margin (deg, negative: beyond the limit) and its phase (deg)."""
+def sinusoid_entry(
+    solver: TrimSolver, stuck_deg: Mapping[int, float], trajectory: Sinusoid, branch: str = "upright"
+) -> dict:
+    """The trim of ``stuck_deg`` on ``branch`` along ``trajectory`` at :data:`SINUSOID_PHASES`:
+    whether one exists at every phase, the least fin margin (deg, negative: beyond the limit) and
+    its phase (deg)."""
     stuck = to_radians(stuck_deg)
     margins = []
     for phase in SINUSOID_PHASES:
         point = trajectory.evaluate(math.radians(phase) / trajectory.omega)
         try:  # the path angle v_d is positive climbing; the solver's is positive descending
-            result = solver.solve(stuck, point.U_d, point.v_d_dot, -point.v_d)
+            result = solver.solve(stuck, point.U_d, point.v_d_dot, -point.v_d, branch=branch)
         except TrimNotConverged:
             result = None
         margins.append((math.nan if result is None else _margin(result), phase))
@@ -129,7 +150,7 @@ def trim_map(
     path = Sinusoid(speed=PAPER_SPEED)
     for row in rows:
         if row["speed"] == PAPER_SPEED and row["feasible"]:
-            row.update(sinusoid_entry(solver, row["stuck"], path))
+            row.update(sinusoid_entry(solver, row["stuck"], path, row["branch"]))
     return rows
 
 
@@ -140,7 +161,7 @@ def describe(row: Mapping) -> str:
     if row["feasible"]:
         fins = ", ".join(f"{d:+.2f}" for d in row["fins"])
         return (
-            f"{head} trim: roll {row['roll']:+.2f} deg, pitch {row['pitch']:+.2f} deg, heading "
+            f"{head} {row['branch']} trim: roll {row['roll']:+.2f} deg, pitch {row['pitch']:+.2f} deg, heading "
             f"{row['heading']:+.2f} deg, sideslip {row['sideslip']:+.2f} deg, fins [{fins}] deg, "
             f"thrust {row['thrust']:.2f} N, fin margin {row['margin']:.2f} deg"
         )
@@ -170,10 +191,10 @@ def _cli(args) -> int:
     print(describe(row), file=sys.stdout)
     if not args.sinusoid:
         return 0 if row["feasible"] else 1
-    path = sinusoid_entry(solver, stuck, Sinusoid(speed=speed))
+    path = sinusoid_entry(solver, stuck, Sinusoid(speed=speed), row.get("branch", "upright"))
     verdict = "a trim at every phase" if path["sinusoid_feasible"] else "no trim at some phase"
     print(
-        f"along the sinusoid at {speed:g} m/s: {verdict}; least fin margin {path['sinusoid_margin']:.2f} deg "
+        f"along the sinusoid at {speed:g} m/s ({row.get('branch', 'upright')}): {verdict}; least fin margin {path['sinusoid_margin']:.2f} deg "
         f"(negative: beyond the limit) at omega t = {path['sinusoid_phase']:.0f} deg"
     )
     return 0 if row["feasible"] and path["sinusoid_feasible"] else 1

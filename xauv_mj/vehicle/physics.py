@@ -533,13 +533,17 @@ class AUVPhysics(dm_mujoco.Physics):
         u, _, w, _, q, _ = self.body_velocity()
         return np.array([x, z, self.pitch(), u, w, q])
 
-    def set_planar_state(self, state: Sequence[float]) -> None:
-        """Set [x, z, theta, u, w, q] (paper frame); in free the 6-DOF state with y = roll = yaw = 0
-        and v = p = r = 0. Recomputes the derived quantities (mj_forward)."""
+    def set_planar_state(self, state: Sequence[float], roll: float = 0.0) -> None:
+        """Set [x, z, theta, u, w, q] (paper frame); in free the 6-DOF state with y = yaw = 0, the
+        given ``roll`` (rad; 0 unless free) and v = p = r = 0, u, w and q in the rolled body
+        frame. Recomputes the derived quantities (mj_forward)."""
         s = np.asarray(state, dtype=float)
         if s.shape != (6,):
             raise ValueError(f"planar state must be [x, z, theta, u, w, q], got shape {s.shape}: {state!r}")
         check_finite("planar state", s)
+        check_finite("roll (rad)", roll)
+        if roll != 0.0 and self.variant != "free":
+            raise ValueError(f"a roll of {roll!r} rad needs the free variant, got {self.variant!r}")
         x, z, theta, u, w, q = s.tolist()
         qpos, qvel = self._qpos, self._qvel
         if self.variant == "planar":
@@ -547,7 +551,7 @@ class AUVPhysics(dm_mujoco.Physics):
             (qvel["x"][:], qvel["depth"][:]) = frames.planar_body_to_velocity(theta, u, w)
             qvel["pitch"][:] = q
         else:
-            quat = frames.quat_from_paper_euler(0.0, theta, 0.0)
+            quat = frames.quat_from_paper_euler(roll, theta, 0.0)
             qpos["root"][:] = np.concatenate([frames.paper_to_world_position((x, 0.0, z)), quat])
             R = np.zeros(9)
             mujoco.mju_quat2Mat(R, quat)

@@ -1,0 +1,165 @@
+"""Inverted flight: the unchanged controller flown in the virtual upright frame (beyond the paper).
+
+With fin 1 stuck at +10, +20 or +30 deg (cases 5-7) the 6-DOF vehicle has no upright trim at the
+paper's speed, but it has an inverted one, rolled over by about 180 deg
+(:mod:`xauv_mj.vehicle.trim`, branch "inverted"). :class:`InvertedFlightPolicy` flies it: it
+turns the observation into the virtual upright frame of :mod:`xauv_mj.vehicle.inverted_frame`
+(roll phi - pi, pitch rate -q, yaw rate -r, fins swapped 1 <-> 3, 2 <-> 4 and reversed), runs a
+:class:`~xauv_mj.control.policy.ControllerPolicy` there, the paper's laws, lateral hold and
+three-axis allocator unchanged, on the virtual vehicle (CG above the CB: z_g -> -z_g, stuck fins
+mapped the same way) with the inverted trim's references, and turns its fin commands back.
+
+What changes is the roll hold. Rolled over, the hydrostatic roll moment W z_g sin(phi') is
+destabilising: J_x phi'' = W z_g phi' + K, a pole at +sqrt(W z_g / J_x) = 4.9 rad/s. The upright
+gains add no roll stiffness (k_phi = 0); here the law must supply it: k_phi = 2 W z_g puts the
+closed loop's undamped frequency back at omega_0 = sqrt(W z_g / J_x), and k_p the same damping
+ratio 0.7 there (:data:`INVERTED_LATERAL_GAINS`). The fins' whole roll authority at 1 m/s is
+about 4 k_lift u^2 fin_max r_cp = 0.86 N m, what the hydrostatics push with at
+asin(0.86 / 5.86) = 8.4 deg off the trim's roll: beyond that the vehicle falls back upright, so
+the allocator puts roll first (:data:`INVERTED_AXIS_WEIGHTS`).
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains
+from xauv_mj.control.policy import ControllerPolicy, _path_speed
+from xauv_mj.control.trajectory import Entry, Sinusoid
+from xauv_mj.control.trim_references import TrimReferences
+from xauv_mj.vehicle import inverted_frame
+from xauv_mj.vehicle.params import VehicleParams
+from xauv_mj.vehicle.trim import Trim, TrimSolver
+
+_OMEGA_0 = math.sqrt(ROLL_STIFFNESS / ROLL_INERTIA)  # rad/s, 4.87
+INVERTED_LATERAL_GAINS = LateralGains(
+    k_phi=2.0 * ROLL_STIFFNESS,  # N m/rad: net stiffness k_phi - W z_g = W z_g
+    k_p=2.0 * 0.7 * _OMEGA_0 * ROLL_INERTIA,  # N m s/rad
+)
+INVERTED_AXIS_WEIGHTS = (20.0, 1.0, 2.0)  # (w_K, w_M, w_N): roll first, it is unstable
+ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inverted
+# s: the controller enters the path from the start depth over this time (Entry), not in one
+# step: measured on case 7 launched at its trim 3 m above the path, the paper's path from the
+# start made the pitch law dive the vehicle beyond what three fins hold inverted (it fell back
+# upright after 1.3 s); entered over 40 s it tracked to 2.4 mm.
+ENTRY_DURATION = 40.0
+
+
+def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None):
+    """``scenario`` launched rolled over at its inverted trim at ``speed`` (m/s): the same start
+    position, the trim's pitch, surge ``speed``; and the trim's roll (rad), the task's
+    ``initial_roll``. ValueError naming the binding constraint where the branch has no trim."""
+    result = (TrimSolver() if solver is None else solver).solve(
+        scenario.stuck_fin_map, speed, branch="inverted"
+    )
+    if not isinstance(result, Trim):
+        raise ValueError(f"no inverted launch for {scenario.name!r}: {result.summary()}")
+    x, z, *_ = scenario.initial_state
+    return dataclasses.replace(scenario, initial_state=(x, z, result.pitch, speed, 0.0, 0.0)), result.roll
+
+
+def virtual_observation(observation: Mapping[str, np.ndarray]) -> collections.OrderedDict:
+    """The observation as seen from the virtual upright frame (positions and pitch unchanged)."""
+    out = collections.OrderedDict(observation)
+    roll, _, _ = inverted_frame.attitude(float(observation["roll"]), 0.0, 0.0)
+    out["roll"] = np.array(roll)
+    out["pitch_rate"] = -np.asarray(observation["pitch_rate"])
+    out["yaw_rate"] = -np.asarray(observation["yaw_rate"])
+    out["fin_angles"] = inverted_frame.fins(observation["fin_angles"])
+    for key in ("velocity", "dvl_velocity"):
+        if key in observation:  # (u, v, w) of a free task
+            out[key] = inverted_frame.rotate(observation[key])
+    return out
+
+
+def inverted_references(stuck_fins: Mapping[int, float], speed: float, solver: TrimSolver | None = None):
+    """The virtual frame's references of the inverted trim of ``stuck_fins`` {fin: rad} at
+    ``speed`` (m/s): its roll - pi, crab and mapped fins; where it has none, inverted and level."""
+    result = (TrimSolver() if solver is None else solver).solve(stuck_fins, speed, branch="inverted")
+    if not isinstance(result, Trim):
+        return TrimReferences(0.0, 0.0, False, result.summary())
+    roll, _, heading = inverted_frame.attitude(result.roll, result.pitch, result.heading)
+    fins = tuple(float(d) for d in inverted_frame.fins(result.fins))
+    return TrimReferences(roll, heading, True, result.summary(), fins)
+
+
+class InvertedFlightPolicy:
+    """A :class:`~xauv_mj.control.policy.ControllerPolicy` flown in the virtual upright frame.
+
+    Parameters
+    ----------
+    controller, scenario, trajectory, params : as for ControllerPolicy (the real vehicle).
+    entry_duration : the controller tracks ``trajectory`` entered from the start depth over this
+        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start).
+    lateral_gains, axis_weights : the hold's gains and the allocator's weights
+        (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
+    **kwargs : more ControllerPolicy keywords.
+    """
+
+    def __init__(
+        self,
+        controller: str = "proposed",
+        *,
+        scenario: Any,
+        trajectory: Any = None,
+        params: VehicleParams = VehicleParams(),
+        lateral_gains: LateralGains = INVERTED_LATERAL_GAINS,
+        axis_weights: Any = INVERTED_AXIS_WEIGHTS,
+        entry_duration: float | None = ENTRY_DURATION,
+        **kwargs,
+    ):
+        stuck = dict(scenario.stuck_fin_map)
+        trajectory = Sinusoid() if trajectory is None else trajectory
+        if entry_duration is not None:  # the controller's path; the task measures against its own
+            trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
+        self.trim_references = inverted_references(stuck, _path_speed(trajectory))
+        virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
+        # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
+        # its surge and heave, in the virtual frame, instead of at rest.
+        u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
+        kwargs["options"] = {"u_hat0": u0, "w_hat0": -w0, **dict(kwargs.get("options") or {})}
+        self.inner = ControllerPolicy(
+            controller,
+            scenario=dataclasses.replace(scenario, stuck_fins=virtual),
+            trajectory=trajectory,
+            params=inverted_frame.params(params),
+            free=True,
+            lateral_hold=True,
+            lateral_gains=lateral_gains,
+            axis_weights=axis_weights,
+            trim_schedule=self.trim_references,
+            **kwargs,
+        )
+        self.name = self.inner.name
+
+    @classmethod
+    def for_environment(cls, env, controller: str = "proposed", **kwargs) -> InvertedFlightPolicy:
+        """The policy matched to ``env``'s scenario and trajectory (a free task)."""
+        if not getattr(env.task, "free", False):
+            raise ValueError("inverted flight needs a free (6-DOF) task")
+        trajectory = kwargs.pop("trajectory", env.task.trajectory)
+        return cls(controller, scenario=env.task.scenario, trajectory=trajectory, **kwargs)
+
+    def __call__(self, timestep) -> np.ndarray:
+        """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
+        action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
+        return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
+
+    def diagnostics(self) -> dict:
+        """The inner policy's signals (virtual frame)."""
+        return self.inner.diagnostics()
+
+
+def flight_policy(env, controller: str = "proposed", **kwargs):
+    """The inverted-flight policy for a task launched rolled over (|initial_roll| > pi / 2), else
+    ``ControllerPolicy.for_environment``."""
+    if abs(getattr(env.task, "initial_roll", 0.0)) > ROLLED_OVER:
+        kwargs.pop("trim_schedule", None)  # inverted flight is trim-scheduled by construction
+        return InvertedFlightPolicy.for_environment(env, controller, **kwargs)
+    return ControllerPolicy.for_environment(env, controller, **kwargs)
