@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.trajectory import DepthChange, Parametric, Sinusoid, StraightLine, path_point
+from xauv_mj.control.trajectory import DepthChange, Entry, Parametric, Sinusoid, StraightLine, path_point
 
 
 def _circle(R=20.0, w=0.05):
@@ -20,7 +20,7 @@ def _circle(R=20.0, w=0.05):
     )
 
 
-TRAJECTORIES = [Sinusoid(), StraightLine(gamma=0.2), DepthChange(), _circle()]
+TRAJECTORIES = [Sinusoid(), StraightLine(gamma=0.2), DepthChange(), _circle(), Entry(Sinusoid(), 7.0, 40.0)]
 
 
 def test_sinusoid_is_the_papers():
@@ -133,3 +133,28 @@ def test_parametric_non_finite_value_is_named():
     tr = Parametric(lambda t: t, math.cos, lambda t: 1.0, math.sin, lambda t: 0.0, lambda t: math.nan)
     with pytest.raises(ValueError, match=r"Parametric\.z_ddot"):
         tr.evaluate(1.0)
+
+
+def test_entry_starts_at_its_depth_and_is_the_path_after_its_duration():
+    """Entry from 7 m onto the sinusoid over 40 s: 7 m at t = 0 with the path's slope, the path
+    exactly from 40 s on (the smoothstep is 1 there, its derivatives 0)."""
+    path = Sinusoid()
+    entry = Entry(path, z0=7.0, duration=40.0)
+    assert entry.reference(0.0) == (0.0, 7.0)
+    assert entry.derivatives(0.0)[3] == path.derivatives(0.0)[3]
+    for t in (40.0, 55.0, 150.0):
+        assert entry.derivatives(t) == path.derivatives(t)
+    assert 7.0 < entry.reference(20.0)[1] < path.reference(20.0)[1]
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(path="sinusoid"), "Entry.path"),
+        (dict(path=Sinusoid(), z0=math.nan), "Entry.z0"),
+        (dict(path=Sinusoid(), duration=0.0), "Entry.duration"),
+    ],
+)
+def test_entry_names_bad_fields(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Entry(**kwargs)

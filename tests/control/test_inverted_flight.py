@@ -1,0 +1,80 @@
+"""Inverted flight: the observation in the virtual frame, the launch, and case 7 flown inverted."""
+
+import collections
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from xauv_mj.control.inverted_flight import (
+    InvertedFlightPolicy,
+    flight_policy,
+    inverted_launch,
+    virtual_observation,
+)
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.experiments import runner
+from xauv_mj.tasks import mujoco_6dof
+from xauv_mj.tasks.common import make_environment
+from xauv_mj.tasks.scenarios import SCENARIOS
+
+DEG = math.pi / 180
+
+
+def test_the_observation_in_the_virtual_frame():
+    """Roll pi - 0.1 is virtual roll -0.1; q and r change sign; fins swap 1 <-> 3, 2 <-> 4 reversed;
+    position, pitch, p and the lateral deviation are unchanged."""
+    obs = collections.OrderedDict(
+        time=np.array(1.0),
+        position=np.array([1.0, 7.0]),
+        pitch=np.array(-0.08),
+        pitch_rate=np.array(0.02),
+        fin_angles=np.array([0.1, 0.2, 0.3, 0.4]),
+        lateral=np.array(0.5),
+        heading=np.array(0.01),
+        roll=np.array(math.pi - 0.1),
+        roll_rate=np.array(0.03),
+        yaw_rate=np.array(0.04),
+    )
+    v = virtual_observation(obs)
+    assert float(v["roll"]) == pytest.approx(-0.1, abs=1e-12)
+    assert float(v["pitch_rate"]) == -0.02 and float(v["yaw_rate"]) == -0.04
+    np.testing.assert_array_equal(v["fin_angles"], [-0.3, -0.4, -0.1, -0.2])
+    for key in ("position", "pitch", "lateral", "heading", "roll_rate", "time"):
+        np.testing.assert_array_equal(v[key], obs[key])
+
+
+def test_case7_is_launched_at_its_inverted_trim():
+    scenario, roll = inverted_launch(SCENARIOS["case7"], 1.0)
+    x, z, theta, u, w, q = scenario.initial_state
+    assert (x, z, u, w, q) == (0.0, 7.0, 1.0, 0.0, 0.0)  # the paper's position, at the path speed
+    assert theta == pytest.approx(-4.65 * DEG, abs=0.01 * DEG)
+    assert roll == pytest.approx(-176.10 * DEG, abs=0.01 * DEG)
+    with pytest.raises(ValueError, match="no inverted launch.*fin limit binds"):
+        inverted_launch(dataclasses.replace(SCENARIOS["case7"], stuck_fins=((1, -30 * DEG),)), 1.0)
+
+
+def _env(name, time_limit, **kwargs):
+    return make_environment(
+        SCENARIOS[name], mujoco_6dof.make_physics, free=True, random=0, time_limit=time_limit, **kwargs
+    )
+
+
+def test_flight_policy_flies_inverted_only_from_a_start_rolled_over():
+    assert isinstance(flight_policy(_env("case7", 1.0, initial_roll=math.pi)), InvertedFlightPolicy)
+    assert isinstance(flight_policy(_env("case7", 1.0), trim_schedule=True), ControllerPolicy)
+
+
+def test_case7_flown_inverted_tracks_the_sinusoid():
+    """Fin 1 stuck at +30 deg has no upright trim at 1 m/s (the upright error grows to 50.9 m at
+    150 s). Launched rolled over at its inverted trim it stays inverted (|roll| > 170 deg) and,
+    over 50-60 s, tracks within the issue's 2 cm mean and 20 cm lateral (measured: 2.1 mm mean,
+    2.3 mm lateral over 50-150 s, README.md)."""
+    scenario, roll = inverted_launch(SCENARIOS["case7"].with_time_limit(60.0), 1.0)
+    env = make_environment(scenario, mujoco_6dof.make_physics, free=True, random=0, initial_roll=roll)
+    log = runner.run_episode(env, InvertedFlightPolicy.for_environment(env))
+    assert np.min(np.abs(log["roll"])) > 170 * DEG
+    steady = log["t"] >= 50.0 - 1e-9
+    error = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2 + log["y"] ** 2)[steady]
+    assert error.mean() < 0.02 and np.abs(log["y"][steady]).max() < 0.2
