@@ -9,7 +9,9 @@ a process pool:
 * closed-loop episodes on the MuJoCo 6-DOF plant with the trim-scheduled controller
   (``ControllerPolicy(trim_schedule=True)``, :mod:`xauv_mj.control.trim_references`) on the
   paper's sinusoid: every single stuck fin at the paper's speed, every pair the map says has a
-  trim, cases 5-7 at faster path speeds, and the nominal and disturbance cases for regression;
+  trim, cases 5-7 at faster path speeds and launched rolled over onto their inverted trims
+  (:mod:`xauv_mj.control.inverted_flight`; so is every grid set whose map trim is the inverted
+  one), and the nominal and disturbance cases for regression;
   each reduced to its steady-state mean position error (lateral deviation included) and maximum
   lateral deviation over t >= 50 s.
 
@@ -26,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.speed_bursts import speed_burst_policy
 from xauv_mj.control.trajectory import Sinusoid
@@ -50,6 +53,10 @@ QUICK_SINGLES = (-30, 0, 30)  # deg, --quick: fin 1 only
 # 0.4, 20: 1.33 m; 0.4, 30: 1.79 m; 0.5, 20: 1.37 m; 0.5, 60: 3.31 m; 0.6, 25: 1.81 m.
 BURSTS = (0.4, 20.0)
 LONG_TIME_LIMIT = 600.0  # s
+# Cases 5-7 launched rolled over and flown inverted (:mod:`xauv_mj.control.inverted_flight`):
+# (stuck angle of fin 1 deg, horizon s). Cases 6 and 7 over 600 s, whose 50-150 s window is the
+# paper's; case 5 falls back upright within 5 s, so 150 s tell all.
+INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, LONG_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
 
 
 def closed_loop(spec: dict) -> dict[str, float]:
@@ -63,10 +70,20 @@ def closed_loop(spec: dict) -> dict[str, float]:
         disturbance_case=int(spec.get("disturbance", 0)),
         time_limit=float(spec["time_limit"]),
     )
+    roll = 0.0
+    if spec.get("inverted"):  # launched rolled over at the inverted trim (inverted_flight)
+        scenario, roll = inverted_launch(scenario, spec["speed"])
     env = make_environment(
-        scenario, mujoco_6dof.make_physics, free=True, random=0, trajectory=Sinusoid(speed=spec["speed"])
+        scenario,
+        mujoco_6dof.make_physics,
+        free=True,
+        random=0,
+        trajectory=Sinusoid(speed=spec["speed"]),
+        initial_roll=roll,
     )
-    if spec.get("bursts"):
+    if spec.get("inverted"):
+        policy = InvertedFlightPolicy.for_environment(env)
+    elif spec.get("bursts"):
         policy = speed_burst_policy(env, *spec["bursts"])
     else:
         policy = ControllerPolicy.for_environment(env, "proposed", trim_schedule=True)
@@ -88,7 +105,11 @@ def closed_loop(spec: dict) -> dict[str, float]:
 def _spec_key(spec: dict) -> str:
     stuck = "_".join(f"f{k}{v:+g}" for k, v in sorted(spec["stuck"].items())) or "none"
     bursts = "".join(f"_b{v:g}" for v in spec.get("bursts", ()))
-    return f"six_dof_{stuck}_U{spec['speed']:g}_T{spec['time_limit']:g}_d{spec.get('disturbance', 0)}{bursts}"
+    inverted = "_inv" if spec.get("inverted") else ""
+    return (
+        f"six_dof_{stuck}_U{spec['speed']:g}_T{spec['time_limit']:g}_d{spec.get('disturbance', 0)}"
+        f"{bursts}{inverted}"
+    )
 
 
 def _check_metrics(value: Any) -> None:
@@ -138,9 +159,11 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     and the nominal and case-2 regression runs."""
     T = 60.0 if quick else GRID_TIME_LIMIT
     at_paper = [r for r in rows if r["speed"] == PAPER_SPEED]
-    singles = [r["stuck"] for r in at_paper if len(r["stuck"]) == 1]
-    pairs = [r["stuck"] for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
-    specs = [{"stuck": s, "speed": PAPER_SPEED, "time_limit": T} for s in singles + pairs]
+    singles = [r for r in at_paper if len(r["stuck"]) == 1]
+    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
+    specs = [
+        {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
+    ]
     if not quick:
         specs += [{"stuck": {"1": a}, "speed": u, "time_limit": CASE_TIME_LIMIT} for _, a, u in FAST_CASES]
         specs += [
@@ -155,9 +178,18 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
             {"stuck": {"1": 10.0}, "speed": PAPER_SPEED, "time_limit": LONG_TIME_LIMIT, **extra}
             for extra in ({}, {"bursts": list(BURSTS)})
         ]
+        specs += [
+            {"stuck": {"1": a}, "speed": PAPER_SPEED, "time_limit": T_case, "inverted": True}
+            for a, T_case in INVERTED_CASES
+        ]
     T_paper = T if quick else CASE_TIME_LIMIT  # the horizon of today's nominal and case-2 runs
     specs += [{"stuck": {}, "speed": PAPER_SPEED, "time_limit": T_paper, "disturbance": d} for d in (0, 2)]
     return specs
+
+
+def _launch(row: dict) -> dict:
+    """The spec's launch: rolled over where the map's trim is the inverted one."""
+    return {"inverted": True} if row.get("branch") == "inverted" else {}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:

@@ -152,7 +152,8 @@ def _verdict(row: Mapping | None) -> str:
     if row is None:
         return "not mapped"
     if row["feasible"]:
-        return f"trim, margin {row['margin']:.1f} deg, roll {row['roll']:+.1f} deg"
+        branch = row.get("branch", "upright")
+        return f"{branch} trim, margin {row['margin']:.1f} deg, roll {row['roll']:+.1f} deg"
     return f"no trim: {row['binding']} by {row['excess']:.2g} {row['unit']}"
 
 
@@ -206,16 +207,26 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
     n_trim = {
         u: sum(r["feasible"] for r in rows if r["speed"] == u) for u in sorted({r["speed"] for r in rows})
     }
+    n_inverted = {
+        u: sum(r["feasible"] and r.get("branch") == "inverted" for r in rows if r["speed"] == u)
+        for u in n_trim
+    }
     md = ["", "## 6-DOF faults: the trim map and the trim-scheduled controller", ""]
     md += [
         "The trim solver (`xauv_mj/vehicle/trim.py`, `xauv trim`) balances the six equations the MuJoCo "
         "6-DOF plant integrates, with roll, pitch, heading offset, the free fins and the thrust as unknowns, "
-        "and keeps the trim with the most fin margin. Stuck sets with a straight-and-level trim, by speed: "
-        + ", ".join(f"{u:g} m/s: {n} of {sum(1 for r in rows if r['speed'] == u)}" for u, n in n_trim.items())
+        "and keeps the trim with the most fin margin, upright where one exists, else rolled over "
+        "(the inverted branch). Stuck sets with a straight-and-level trim, by speed (of them inverted): "
+        + ", ".join(
+            f"{u:g} m/s: {n} of {sum(1 for r in rows if r['speed'] == u)} ({n_inverted[u]})"
+            for u, n in n_trim.items()
+        )
         + ".",
         "",
         "Achieved errors (mean of sqrt(e_x^2 + e_z^2 + y^2) over t >= 50 s) are of the trim-scheduled "
-        "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim).",
+        "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim); "
+        "where the map's trim is inverted, of the inverted-flight policy (`xauv_mj/control/inverted_flight.py`: "
+        "the same laws in the virtual upright frame), launched rolled over at that trim at the path speed.",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
@@ -233,6 +244,8 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         name = f"fin {_stuck_text(r['stuck'])} deg, {r['time_limit']:g} s"
         if r.get("bursts"):
             name += f", speed bursts +-{r['bursts'][0]:g} m/s every {r['bursts'][1]:g} s"
+        if r.get("inverted"):
+            name += ", launched rolled over, flown inverted"
         if r["time_limit"] > 150 and "mean_last_150" in r:
             name += f" (mean 50-150 s {r['mean_to_150']:.3g} m, last 150 s {r['mean_last_150']:.3g} m)"
         today = (
