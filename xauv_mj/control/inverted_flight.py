@@ -16,7 +16,13 @@ closed loop's undamped frequency back at omega_0 = sqrt(W z_g / J_x), and k_p th
 ratio 0.7 there (:data:`INVERTED_LATERAL_GAINS`). The fins' whole roll authority at 1 m/s is
 about 4 k_lift u^2 fin_max r_cp = 0.86 N m, what the hydrostatics push with at
 asin(0.86 / 5.86) = 8.4 deg off the trim's roll: beyond that the vehicle falls back upright, so
-the allocator puts roll first (:data:`INVERTED_AXIS_WEIGHTS`).
+the allocator puts roll first (:data:`INVERTED_AXIS_WEIGHTS`). The pitch is unstable too (the BG
+moment turns destabilising), so the start must not shake the vehicle: it is launched at the
+inverted trim's roll and pitch at the path speed (:func:`inverted_launch`, the task's
+``initial_roll``), the ESOs start at that speed (the launch state is known), and the controller
+enters the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 6
+and 7 track within 2.2 mm over 600 s; case 5, the least inverted margin (8.7 deg), falls back
+upright within 5 s.
 """
 
 from __future__ import annotations

@@ -19,6 +19,7 @@ solved.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import sys
@@ -78,7 +79,11 @@ def map_trim(solver: TrimSolver, stuck: Mapping[int, float], speed: float) -> Tr
     upright = solver.solve(stuck, speed)
     if isinstance(upright, Trim):
         return upright
-    return best_of(upright, solver.solve(stuck, speed, branch="inverted"))
+    try:
+        inverted = solver.solve(stuck, speed, branch="inverted")
+    except TrimNotConverged as e:  # said so: the upright verdict stands, the inverted one is open
+        return dataclasses.replace(upright, detail=f"{upright.detail}; inverted: not converged ({e})")
+    return best_of(upright, inverted)
 
 
 def entry(solver: TrimSolver, stuck_deg: Mapping[int, float], speed: float) -> dict:

@@ -180,8 +180,8 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
     for r, m in misses:
         out.append(
             f"  - miss: {_stuck_text(r['stuck'])} deg: {r['mean'] * 100:.1f} cm mean, "
-            f"{r['max_lateral'] * 100:.1f} cm lateral; the level trim leaves {m['margin']:.1f} deg of fin "
-            f"margin, {_path_text(m)}"
+            f"{r['max_lateral'] * 100:.1f} cm lateral; the level {m.get('branch', 'upright')} trim leaves "
+            f"{m['margin']:.1f} deg of fin margin, {_path_text(m)}"
         )
     return out
 
@@ -224,9 +224,11 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         + ".",
         "",
         "Achieved errors (mean of sqrt(e_x^2 + e_z^2 + y^2) over t >= 50 s) are of the trim-scheduled "
-        "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim); "
-        "where the map's trim is inverted, of the inverted-flight policy (`xauv_mj/control/inverted_flight.py`: "
-        "the same laws in the virtual upright frame), launched rolled over at that trim at the path speed.",
+        "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim), "
+        "launched upright; for the rows marked inverted, of the inverted-flight policy "
+        "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
+        "over at the inverted trim at the path speed. The grid flies upright, so a set whose only trim is "
+        "inverted counts as a miss there.",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
