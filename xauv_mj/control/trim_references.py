@@ -10,8 +10,9 @@ at the trim's max-margin angles. The paper's vertical-plane laws are unchanged.
 The allocator's effort term is centred on the trim's fins (:class:`TrimCentredAllocator`) so that
 it vanishes at the steady state instead of pulling every fin toward zero.
 
-Where no trim exists some equation must stay unbalanced, and the references stay level and on the
-line of sight (today's hold). The alternative tried, pitch-first weights (w_K, w_M, w_N) =
+Where no upright trim exists some equation must stay unbalanced, and the references stay level and
+on the line of sight (today's hold); an inverted trim is flown by
+:mod:`xauv_mj.control.inverted_flight`, launched rolled over. The alternative tried, pitch-first weights (w_K, w_M, w_N) =
 (0.2, 4, 1), holds depth and pitch (case 5 on the 6-DOF plant, 100 s: 27 cm vertical-plane mean
 error against 4.95 m) but leaves the yaw moment unbalanced, and the vehicle turns off the path:
 23 m of lateral deviation and a 13 m mean position error, against 4.95 m with the default weights
