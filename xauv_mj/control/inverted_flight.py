@@ -36,8 +36,8 @@ from typing import Any
 import numpy as np
 
 from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains
-from xauv_mj.control.policy import ControllerPolicy, _path_speed
-from xauv_mj.control.trajectory import Entry, Sinusoid
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.trajectory import Entry, Sinusoid, path_speed
 from xauv_mj.control.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
 from xauv_mj.vehicle.params import VehicleParams
@@ -124,7 +124,7 @@ class InvertedFlightPolicy:
         trajectory = Sinusoid() if trajectory is None else trajectory
         if entry_duration is not None:  # the controller's path; the task measures against its own
             trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
-        self.trim_references = inverted_references(stuck, _path_speed(trajectory))
+        self.trim_references = inverted_references(stuck, path_speed(trajectory))
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.

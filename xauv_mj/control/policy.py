@@ -33,7 +33,7 @@ from xauv_mj.control.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocat
 from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.fault_detection import DetectorSettings, FinFaultDetector
 from xauv_mj.control.lateral import LateralGains, LateralHold
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.trajectory import path_speed
 from xauv_mj.control.trim_references import TrimCentredAllocator, TrimReferences, trim_references
 from xauv_mj.vehicle.params import VehicleParams
 
@@ -41,13 +41,6 @@ from xauv_mj.vehicle.params import VehicleParams
 def _missing_entry(error: KeyError, observation: Mapping[str, np.ndarray]) -> ValueError:
     """The ValueError for an observation without the entry of ``error``, naming the keys present."""
     return ValueError(f"observation has no entry {error.args[0]!r}; it has {sorted(observation)}")
-
-
-def _path_speed(trajectory: Any) -> float:
-    """The path's horizontal speed at t = 0 (m/s), the speed of its straight-and-level trim."""
-    if trajectory is None:
-        trajectory = Sinusoid()  # the task's default path
-    return float(trajectory.evaluate(0.0).x_d_dot)
 
 
 class ControllerPolicy:
@@ -139,7 +132,7 @@ class ControllerPolicy:
         elif trim_schedule and stuck:
             # Only with a fault: fault-free, today's hold is better (case 2 on the 6-DOF plant:
             # 0.79 cm today, 0.90 cm with the trim's roll reference and centred allocator).
-            self.trim_references = trim_references(stuck, _path_speed(trajectory))
+            self.trim_references = trim_references(stuck, path_speed(trajectory))
         if lateral_hold:
             self._setup_hold(xi, stuck, lateral_gains, axis_weights, demand_limit)
             if self.trim_references is not None:

@@ -213,3 +213,11 @@ class Parametric(Trajectory):
                 raise ValueError(f"Parametric.{field.name}({t!r}) is {value!r}, not a finite number")
             values.append(value)
         return tuple(values)
+
+
+def path_speed(trajectory: Trajectory | None = None) -> float:
+    """The path's horizontal speed at t = 0 (m/s), the speed of its straight-and-level trim;
+    None: the tasks' default path, Section 4.2's sinusoid."""
+    if trajectory is None:
+        trajectory = Sinusoid()
+    return float(trajectory.evaluate(0.0).x_d_dot)
