@@ -106,3 +106,17 @@ def test_the_episode_errors_are_the_true_ones_under_realistic_sensors():
     )
     arrays, _, _ = mc._simulate(episode)
     np.testing.assert_allclose(np.hypot(arrays["e_x"], arrays["e_z"]), arrays["error"], atol=1e-12)
+
+
+def test_a_row_with_a_sensor_preset_option_is_stored_as_json(tmp_path):
+    # A sweep passes a SensorPreset (with an infinite servo limit) as a task option; its row is
+    # written as JSON with the preset's fields, and a rerun finds it (resume).
+    from xauv_mj.sensors.presets import scaled_noise
+
+    preset = scaled_noise("realistic", 0.1, servo_rate_limit=math.inf)
+    episodes = mc.plan("nominal", 1, task_kwargs={"sensors": preset}, time_limit=0.5)
+    (row,) = mc.run(episodes, tmp_path)
+    assert row["status"] == "ok"
+    assert row["task_kwargs"]["sensors"]["fix_noise"] == pytest.approx(0.02)
+    assert row["task_kwargs"]["sensors"]["servo_rate_limit"] == "inf"
+    assert mc.pending(tmp_path, episodes) == []

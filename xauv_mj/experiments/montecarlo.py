@@ -195,6 +195,8 @@ def _jsonable(v):
         return [_jsonable(x) for x in v]
     if isinstance(v, np.generic):
         return v.item()
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):  # e.g. a SensorPreset option
+        return _jsonable(dataclasses.asdict(v))
     return v
 
 
