@@ -55,10 +55,10 @@ def _realistic_run(time_limit):
 
 
 def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
-    """Planar plant, realistic preset, seed 0: README "Sensors and faults" measures 0.056 m mean error
-    after 50 s (x 5.0 cm, z 1.7 cm) against PID's 1.52 m; the bound 0.15 m leaves room for another
+    """Planar plant, realistic preset, seed 0: README "Sensors and faults" measures 0.065 m mean error
+    after 50 s (x 5.2 cm, z 2.8 cm) against PID's 1.47 m; the bound 0.15 m leaves room for another
     platform's rounding while staying 4x below the 0.6 m = 3 x the acoustic fix's noise. Depth is
-    held to the issue's target, 3 x the pressure sensor's 1 cm (seeds 0-2: 1.7-2.3 cm)."""
+    held to the issue's target itself, 3 x the pressure sensor's 1 cm (seeds 0-2: 2.0-2.8 cm)."""
     log = _realistic_run(120.0)
     t = log["t"]
     steady = t >= 50.0
