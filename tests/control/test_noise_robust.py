@@ -7,7 +7,12 @@ import pytest
 
 from xauv_mj.control import guidance
 from xauv_mj.control.controllers import ControlOptions
-from xauv_mj.control.noise_robust import FIN_SLEW_LIMIT, noise_robust_policy_kwargs
+from xauv_mj.control.lateral import LateralGains
+from xauv_mj.control.noise_robust import (
+    FIN_SLEW_LIMIT,
+    noise_robust_lateral_gains,
+    noise_robust_policy_kwargs,
+)
 from xauv_mj.experiments import runner
 from xauv_mj.sensors.presets import REALISTIC
 
@@ -67,3 +72,23 @@ def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
     # The commands themselves never ask more than the servo's 30 deg/s (the slew inside the law).
     rate = np.abs(np.diff(log["fins_cmd"], axis=0)) / np.diff(t)[:, None]
     assert rate.max() <= FIN_SLEW_LIMIT * (1 + 1e-9)
+
+
+def test_the_variant_damps_roll_less_and_holds_depth_on_the_6dof_plant():
+    """The hold's roll damping ratio 0.3 instead of its design 0.7: k_p = 2 zeta omega_0 J_x scales
+    by 3/7. Realistic preset, seed 0, after 50 s: README "Sensors and faults" measures 0.053 m
+    mean error and 2.2 cm depth (with zeta 0.7: 0.100 m and 7.9 cm, the fins at the rate limit 56 %
+    of the time); the depth bound 5 cm sits between the two, the mean-error bound is the planar one."""
+    assert noise_robust_lateral_gains().k_p == pytest.approx(LateralGains().k_p * 0.3 / 0.7, rel=1e-12)
+    log = runner.run(
+        "nominal",
+        "proposed",
+        "mujoco-6dof",
+        seed=0,
+        time_limit=120.0,
+        task_kwargs={"sensors": "realistic"},
+        policy_kwargs=noise_robust_policy_kwargs(),
+    ).log
+    steady = log["t"] >= 50.0
+    assert log["error"][steady].mean() < 0.15
+    assert np.abs(log["e_z"][steady]).mean() < 0.05
