@@ -102,13 +102,12 @@ class SensorSuite:
         self._held: dict[str, np.ndarray] = {}
         self._new: dict[str, bool] = {}  # whether the last read took a new sample of each sensor
         self._bias = np.zeros(3)  # gyro biases of p, q, r, rad/s
-        # x, (free) y from the acoustic fix, and depth from the pressure sensor, each with the DVL
-        # (planar: x from the model-aided surge filter, the DVL measuring u itself)
-        self._filters = [PositionFilter(_ACCEL_DENSITY) for _ in range(3 if self.free else 2)]
-        if not self.free:
-            self._filters[0] = SurgeFilter(
-                self.params, _SURGE_ACCEL_DENSITY, _SURGE_BIAS_DENSITY, _THRUST_EFFICIENCY_DENSITY
-            )
+        # x and (free) y from the acoustic fix with the model-aided surge filter, and depth from
+        # the pressure sensor, each with the DVL
+        horizontal = SurgeFilter(
+            self.params, _SURGE_ACCEL_DENSITY, _SURGE_BIAS_DENSITY, _THRUST_EFFICIENCY_DENSITY, free=self.free
+        )
+        self._filters = [horizontal, PositionFilter(_ACCEL_DENSITY)]
         self._thrust = 0.0
         self._q = 0.0  # rad/s, the last gyro pitch rate (the surge model's input)
         self._t_prev = None
@@ -183,39 +182,42 @@ class SensorSuite:
         fix = None
         if self._holds["fix"].due(physics.time()):
             fix = physics.inertial_position()[:2] + self._noise(p.fix_noise, 2)
+        horizontal, vertical = self._filters
+        n = horizontal.n
         u, w = dvl[0], dvl[-1]
         v = dvl[1] if self.free else 0.0
-        c, s = math.cos(pitch), math.sin(pitch)
-        # Inertial rates from the body velocities (paper eq. (1); free: small roll). The planar
-        # x filter takes the DVL's u itself.
-        rates = [u if not self.free else u * c + w * s, u * math.sin(yaw) + v * math.cos(yaw), -u * s + w * c]
-        # (measurement or None, its variance, rate) per axis; floors keep the filter proper for exact sensors
-        axes = [(None if fix is None else fix[0], p.fix_noise, rates[0])]
-        if self.free:
-            axes.append((None if fix is None else fix[1], p.fix_noise, rates[1]))
-        axes.append((depth if self._new["depth"] else None, p.depth_noise, rates[2]))
-        dvl_var = max(p.dvl_noise, 1e-6) ** 2
-        if self._started and not self.free:
-            self._predict_surge(h, pitch, w, q)
-        for kf, (measured, sigma, rate) in zip(self._filters, axes):
-            var = max(sigma, 1e-6) ** 2
-            if not self._started:  # the first read samples every sensor
-                kf.reset(float(measured), var, rate if self.dvl_valid else 0.0, 1.0)
-                continue
-            if isinstance(kf, PositionFilter):
-                kf.predict(h)
+        # depth rate from the body velocities (paper eq. (1); free: small roll)
+        depth_rate = -u * math.sin(pitch) + w * math.cos(pitch)
+        # floors keep the filters proper for exact sensors
+        fix_var, depth_var, dvl_var = (
+            max(sigma, 1e-6) ** 2 for sigma in (p.fix_noise, p.depth_noise, p.dvl_noise)
+        )
+        if not self._started:  # the first read samples every sensor
+            horizontal.reset(fix[:n], fix_var, u if self.dvl_valid else 0.0, 1.0)
+            vertical.reset(depth, depth_var, depth_rate if self.dvl_valid else 0.0, 1.0)
+            self._started = True
+        else:
+            self._predict_surge(h, pitch, yaw, w, v, q)
+            vertical.predict(h)
             if self._new["dvl"]:
-                kf.update(1, rate, dvl_var)
-            if measured is not None:
-                kf.update(0, float(measured), var)
-        self._started = True
-        check_finite("fused position", [kf.position for kf in self._filters])
-        return [kf.position for kf in self._filters]
+                horizontal.update(n, u, dvl_var)  # the DVL measures u itself
+                vertical.update(1, depth_rate, dvl_var)
+            if fix is not None:
+                for i in range(n):
+                    horizontal.update(i, float(fix[i]), fix_var)
+            if self._new["depth"]:
+                vertical.update(0, depth, depth_var)
+        fused = [horizontal.position, *([horizontal.lateral] if self.free else []), vertical.position]
+        check_finite("fused position", fused)
+        return fused
 
-    def _predict_surge(self, h: float, pitch: float, w_dvl: float, q: float) -> None:
-        """Advance the planar x filter with the surge model: the DVL's heave speed while valid, else
-        the one the depth filter's rate implies (z' = -u sin(theta) + w cos(theta), paper eq. (1))."""
-        surge, depth = self._filters[0], self._filters[-1]
+    def _predict_surge(
+        self, h: float, pitch: float, yaw: float, w_dvl: float, v_dvl: float, q: float
+    ) -> None:
+        """Advance the horizontal filter with the surge model: the DVL's heave (and sway) speed while
+        valid, else the heave speed the depth filter's rate implies (z' = -u sin(theta) + w cos(theta),
+        paper eq. (1)) and no sway."""
+        surge, depth = self._filters
         implied = (float(depth.x[1]) + surge.surge * math.sin(pitch)) / math.cos(pitch)
-        w = w_dvl if self.dvl_valid else implied
-        surge.predict(h, pitch, w, q, self._thrust)
+        w, v = (w_dvl, v_dvl) if self.dvl_valid else (implied, 0.0)
+        surge.predict(h, pitch, w, q, self._thrust, heading=yaw, sway=v)
