@@ -1,9 +1,10 @@
-"""Horizontal position fusion: a constant-velocity Kalman filter of one coordinate.
+"""Depth fusion: a constant-velocity Kalman filter of one coordinate, and the Kalman update.
 
-The acoustic fix (USBL/LBL, about 1 Hz, decimetres of noise) measures the position; the DVL,
-rotated to the inertial frame, measures its rate. Between them the filter predicts with a
-constant velocity driven by white acceleration noise (the discrete Wiener-process model; Bar-Shalom,
-Li and Kirubarajan, "Estimation with Applications to Tracking and Navigation", 2001, sec. 6.3.2).
+The pressure sensor measures the depth; the DVL, rotated to the inertial frame, measures its
+rate. Between them the filter predicts with a constant velocity driven by white acceleration
+noise (the discrete Wiener-process model; Bar-Shalom, Li and Kirubarajan, "Estimation with
+Applications to Tracking and Navigation", 2001, sec. 6.3.2). The horizontal position has the
+model-aided filter of :mod:`xauv_mj.sensors.model_aided`.
 """
 
 from __future__ import annotations
