@@ -1,4 +1,6 @@
-"""The model-aided x filter: its surge model against the plants, and the DVL failure it fixes."""
+"""The model-aided position filter: its surge model against the plants, and the DVL failure it fixes."""
+
+import math
 
 import numpy as np
 import pytest
@@ -71,3 +73,20 @@ def test_the_thrust_efficiency_state_finds_a_weak_thruster():
             kf.update(1, u + rng.normal(0.0, 0.026), 0.026**2)
     assert kf.thrust_efficiency == pytest.approx(0.5, abs=0.06)
     assert kf.surge == pytest.approx(u, abs=0.03)
+
+
+def test_the_free_filter_turns_the_speed_by_the_heading():
+    """6-DOF form: at the thrust that holds u = 1.2 m/s (eq. (3): u' = 0) in level flight on a
+    heading of 30 deg with a 0.1 m/s sway, 10 s of prediction must put the vehicle at
+    10 s x (u cos(psi) - v sin(psi), u sin(psi) + v cos(psi)): the Euler step is exact for
+    constant rates, so only round-off separates them."""
+    params = VehicleParams()
+    u, v, psi = 1.2, 0.1, math.radians(30.0)
+    thrust = -params.m_u * f_u(params, 0.0, u, 0.0, 0.0)
+    kf = SurgeFilter(params, accel_density=1e-5, bias_density=1e-7, efficiency_density=1e-4, free=True)
+    kf.reset((0.0, 0.0), 0.04, u, 1e-4)
+    for _ in range(500):
+        kf.predict(0.02, 0.0, 0.0, 0.0, thrust, heading=psi, sway=v)
+    assert kf.surge == pytest.approx(u, abs=1e-12)
+    assert kf.position == pytest.approx(10.0 * (u * math.cos(psi) - v * math.sin(psi)), abs=1e-9)
+    assert kf.lateral == pytest.approx(10.0 * (u * math.sin(psi) + v * math.cos(psi)), abs=1e-9)
