@@ -77,8 +77,9 @@ def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
 def test_the_variant_damps_roll_less_and_holds_depth_on_the_6dof_plant():
     """The hold's roll damping ratio 0.3 instead of its design 0.7: k_p = 2 zeta omega_0 J_x scales
     by 3/7. Realistic preset, seed 0, after 50 s: README "Sensors and faults" measures 0.053 m
-    mean error and 2.3 cm depth (with zeta 0.7 and the former constant-velocity x, y filter: 0.100 m and 7.9 cm, the fins at the rate limit 56 %
-    of the time); the depth bound 5 cm sits between the two, the mean-error bound is the planar one."""
+    mean error and 2.3 cm depth (with zeta 0.7 and the former constant-velocity x, y filter:
+    0.100 m and 7.9 cm, the fins at the rate limit 56 % of the time); the depth bound 5 cm sits
+    between the two, the mean-error bound is the planar one."""
     assert noise_robust_lateral_gains().k_p == pytest.approx(LateralGains().k_p * 0.3 / 0.7, rel=1e-12)
     log = runner.run(
         "nominal",
