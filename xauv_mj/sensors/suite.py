@@ -81,7 +81,7 @@ class SensorSuite:
         self.reset_state()
 
     def command(self, thrust: float) -> None:
-        """The thrust (N) the vehicle commanded for the next interval: the model-aided x filter's input."""
+        """The thrust (N) the vehicle commanded for the next interval: the model-aided position filter's input."""
         check_finite("commanded thrust", thrust)
         self._thrust = min(max(float(thrust), -self.params.thrust_max), self.params.thrust_max)
 
@@ -109,7 +109,6 @@ class SensorSuite:
         )
         self._filters = [horizontal, PositionFilter(_ACCEL_DENSITY)]
         self._thrust = 0.0
-        self._q = 0.0  # rad/s, the last gyro pitch rate (the surge model's input)
         self._t_prev = None
         self.dvl_valid = False
         self._started = False
