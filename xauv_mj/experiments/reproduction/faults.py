@@ -190,7 +190,8 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         "",
         f"Planar MuJoCo plant; presets of `xauv_mj/sensors/presets.py` (realistic: 30 deg/s servos, "
         f"depth 1 cm, attitude 0.1 deg, DVL {REALISTIC.dvl_noise} m/s at {REALISTIC.dvl_rate:g} Hz, "
-        f"acoustic fix {REALISTIC.fix_noise} m at {REALISTIC.fix_rate:g} Hz fused with the DVL). "
+        f"acoustic fix {REALISTIC.fix_noise} m at {REALISTIC.fix_rate:g} Hz fused with the DVL and the surge model: "
+        "`xauv_mj/sensors/model_aided.py`). "
         "`robust` is the noise-robust variant of the proposed controller (`xauv_mj/control/noise_robust.py`). "
         "The faults strike at half the horizon (60 s); errors are the true position error (m) from 50 s on "
         "(fault runs: from 30 s after the fault), the transient is the peak error in the 30 s after it; fin "
