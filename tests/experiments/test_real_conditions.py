@@ -119,3 +119,17 @@ def test_sweep_levels_shared_with_the_conditions_run_once():
     }
     names = [c.name for c in (*conditions.CONDITIONS, *conditions.SWEEP_CONDITIONS)]
     assert len(set(names)) == len(names)  # one result folder each
+
+
+def test_fault_free_rows_with_real_sensors_report_their_false_alarms():
+    cond = rc.Condition("noisy", "mujoco", "random_start", (("sensors", "realistic"),))
+    rows = [
+        dict(r, time_limit=100.0, false_alarms=[2] if r["seed"] == 3 else [], detection_delays={})
+        for r in _rows("proposed", 36)
+    ]
+    text = rc.detection_markdown({"noisy": rows}, (cond,))
+    assert (
+        "- noisy, fault-free: 1 of 36 episodes with a false alarm (1.0 simulated hours, every controller)"
+        in text
+    )
+    assert rc.detection_markdown({"calm": rows}, (rc.Condition("calm", "mujoco", "random_start"),)) == ""

@@ -142,11 +142,30 @@ def detection_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], condi
                     f"- {c.name}, {name}: {kind}: {mc_summary.delay_text(d)}; episodes with a false "
                     f"alarm (a healthy fin flagged) {s['false_alarm_episodes']} of {s['episodes']}"
                 )
+    lines += _false_alarm_lines(results, conditions)
     if not lines:
         return ""
     head = ["", "## Fault detection", "", "Delay: from the fault to the detector's flag (s), over the"]
     head.append("episodes that ran to the end; early: flagged before the fault struck.")
     return "\n".join([*head, "", *lines]) + "\n"
+
+
+def _false_alarm_lines(results, conditions) -> list[str]:
+    """Per fault-free condition with real sensors (the detector runs, nothing to find): the episodes
+    in which it flagged a fin, over all controllers, and the simulated hours they cover."""
+    lines = []
+    for c in conditions:
+        rows = [r for r in results.get(c.name, ()) if r["status"] == "ok"]
+        if not rows or "sensors" not in dict(c.options) or any(r.get("detection_delays") for r in rows):
+            continue
+        flagged = sum(bool(r.get("false_alarms")) for r in rows)
+        limits = [r.get("time_limit") for r in rows]
+        span = f"{sum(limits) / 3600.0:.1f} simulated hours, " if None not in limits else ""
+        lines.append(
+            f"- {c.name}, fault-free: {flagged} of {len(rows)} episodes with a false alarm "
+            f"({span}every controller)"
+        )
+    return lines
 
 
 def failed_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditions=CONDITIONS) -> str:
