@@ -45,12 +45,16 @@ def test_the_observation_in_the_virtual_frame():
         np.testing.assert_array_equal(v[key], obs[key])
 
 
-def test_case7_is_launched_at_its_inverted_trim():
+def test_case7_is_launched_at_its_inverted_trim_on_the_path():
+    """At the inverted trim of the sinusoid's 5.71 deg descent at t = 0 (atan 0.1), with its angle
+    of attack: theta = gamma - alpha nose-down, w = U sin(alpha)."""
     scenario, roll = inverted_launch(SCENARIOS["case7"], 1.0)
     x, z, theta, u, w, q = scenario.initial_state
-    assert (x, z, u, w, q) == (0.0, 7.0, 1.0, 0.0, 0.0)  # the paper's position, at the path speed
-    assert theta == pytest.approx(-4.65 * DEG, abs=0.01 * DEG)
-    assert roll == pytest.approx(-176.10 * DEG, abs=0.01 * DEG)
+    assert (x, z, q) == (0.0, 7.0, 0.0)  # the paper's position
+    assert theta == pytest.approx(-9.76 * DEG, abs=0.01 * DEG)
+    assert math.atan2(w, u) == pytest.approx(4.04 * DEG, abs=0.01 * DEG)
+    assert math.hypot(u, w) == pytest.approx(1.0, abs=1e-12)  # the path speed
+    assert roll == pytest.approx(-175.78 * DEG, abs=0.01 * DEG)
     with pytest.raises(ValueError, match="no inverted launch.*fin limit binds"):
         inverted_launch(dataclasses.replace(SCENARIOS["case7"], stuck_fins=((1, -30 * DEG),)), 1.0)
 

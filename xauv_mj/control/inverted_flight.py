@@ -57,17 +57,28 @@ ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inver
 ENTRY_DURATION = 40.0
 
 
-def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None):
-    """``scenario`` launched rolled over at its inverted trim at ``speed`` (m/s): the same start
-    position, the trim's pitch, surge ``speed``; and the trim's roll (rad), the task's
-    ``initial_roll``. ValueError naming the binding constraint where the branch has no trim."""
+def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
+    """``scenario`` launched rolled over at the inverted trim of ``trajectory``'s descent angle at
+    t = 0 (default the paper's :class:`~xauv_mj.control.trajectory.Sinusoid`) at ``speed`` (m/s):
+    the same start position, the trim's pitch and angle of attack (u = U cos alpha, w = U sin alpha);
+    and the trim's roll (rad), the task's ``initial_roll``. ValueError naming the binding
+    constraint where the branch has no trim.
+
+    Why the path's angle and alpha: measured on case 5, launched at the level trim with w = 0 onto
+    the sinusoid (5.7 deg descent at t = 0), the angle of attack builds up over the first second, the
+    kinematic law pitches the nose down after it (theta -4.6 -> -13 deg), the destabilising inverted
+    BG moment takes the rest and three fins at their limit cannot stop it: it fell back upright
+    after 3.6 s. Launched at the trim of the path's angle, the same controller holds it (README.md)."""
+    trajectory = Sinusoid(speed=speed) if trajectory is None else trajectory
+    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
     result = (TrimSolver() if solver is None else solver).solve(
-        scenario.stuck_fin_map, speed, branch="inverted"
+        scenario.stuck_fin_map, speed, path_angle=math.atan2(z_dot, x_dot), branch="inverted"
     )
     if not isinstance(result, Trim):
         raise ValueError(f"no inverted launch for {scenario.name!r}: {result.summary()}")
     x, z, *_ = scenario.initial_state
-    return dataclasses.replace(scenario, initial_state=(x, z, result.pitch, speed, 0.0, 0.0)), result.roll
+    u, w = speed * math.cos(result.alpha), speed * math.sin(result.alpha)
+    return dataclasses.replace(scenario, initial_state=(x, z, result.pitch, u, w, 0.0)), result.roll
 
 
 def virtual_observation(observation: Mapping[str, np.ndarray]) -> collections.OrderedDict:
