@@ -70,12 +70,14 @@ def test_flight_policy_flies_inverted_only_from_a_start_rolled_over():
     assert isinstance(flight_policy(_env("case7", 1.0), trim_schedule=True), ControllerPolicy)
 
 
-def test_case7_flown_inverted_tracks_the_sinusoid():
-    """Fin 1 stuck at +30 deg has no upright trim at 1 m/s (the upright error grows to 50.9 m at
-    150 s). Launched rolled over at its inverted trim it stays inverted (|roll| > 170 deg) and,
-    over 50-60 s, tracks within the issue's 2 cm mean and 20 cm lateral (measured: 2.1 mm mean,
-    2.3 mm lateral over 50-150 s, README.md)."""
-    scenario, roll = inverted_launch(SCENARIOS["case7"].with_time_limit(60.0), 1.0)
+@pytest.mark.parametrize("name", ["case5", "case7"])
+def test_flown_inverted_tracks_the_sinusoid(name):
+    """Fin 1 stuck at +10 / +30 deg has no upright trim at 1 m/s (the upright error grows to 7.5 /
+    50.9 m at 150 s). Launched rolled over at the inverted trim of the path's angle, it stays
+    inverted (|roll| > 170 deg) and, over 50-60 s, tracks within the issue's 2 cm mean and 20 cm
+    lateral (measured over 50-150 s: README.md, "6-DOF trim map"). Case 5, 8.7 deg of margin,
+    fell back upright within 5 s before the launch and the hold started at the trim."""
+    scenario, roll = inverted_launch(SCENARIOS[name].with_time_limit(60.0), 1.0)
     env = make_environment(scenario, mujoco_6dof.make_physics, free=True, random=0, initial_roll=roll)
     log = runner.run_episode(env, InvertedFlightPolicy.for_environment(env))
     assert np.min(np.abs(log["roll"])) > 170 * DEG

@@ -90,6 +90,21 @@ def test_integrals_are_clamped():
     assert pytest.approx(-g.k_psi * 0.5 - g.yaw_integral_max) == N
 
 
+def test_initial_demands_start_the_integrals_at_every_reset():
+    """At zero errors the first demands are the given moments; beyond a clamp they stop at it;
+    with no integral gain a nonzero one is refused."""
+    h = LateralHold()
+    h.set_initial_demands(0.2, -0.1)
+    for _ in range(2):  # a second reset starts there again
+        h.reset(0.0)
+        assert h.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx((0.2, -0.1), abs=1e-12)
+    h.set_initial_demands(5.0, 0.0)
+    h.reset(0.0)
+    assert h.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[0] == pytest.approx(h.gains.roll_integral_max)
+    with pytest.raises(ValueError, match="initial roll moment of 0.2 N m needs its integral gain"):
+        LateralHold(dataclasses.replace(LateralGains(), k_iphi=0.0)).set_initial_demands(0.2, 0.0)
+
+
 def test_yaw_loop_follows_the_design_model():
     # J psi'' = N_d with the hold, from psi(0) = psi0, r(0) = 0, no integral: the triple pole at
     # -omega = -1 rad/s gives psi(t) = psi0 e^-t (1 + t - t^2) (the integral forces one undershoot

@@ -55,6 +55,13 @@ ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inver
 # start made the pitch law dive the vehicle beyond what three fins hold inverted (it fell back
 # upright after 1.3 s); entered over 40 s it tracked to 2.4 mm.
 ENTRY_DURATION = 40.0
+REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the level one's over this
+
+
+def launch_path_angle(trajectory) -> float:
+    """The descent angle (rad) of ``trajectory`` at t = 0, where the vehicle is launched."""
+    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
+    return math.atan2(z_dot, x_dot)
 
 
 def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
@@ -70,9 +77,8 @@ def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, tr
     BG moment takes the rest and three fins at their limit cannot stop it: it fell back upright
     after 3.6 s. Launched at the trim of the path's angle, the same controller holds it (README.md)."""
     trajectory = Sinusoid(speed=speed) if trajectory is None else trajectory
-    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
     result = (TrimSolver() if solver is None else solver).solve(
-        scenario.stuck_fin_map, speed, path_angle=math.atan2(z_dot, x_dot), branch="inverted"
+        scenario.stuck_fin_map, speed, path_angle=launch_path_angle(trajectory), branch="inverted"
     )
     if not isinstance(result, Trim):
         raise ValueError(f"no inverted launch for {scenario.name!r}: {result.summary()}")
@@ -95,10 +101,15 @@ def virtual_observation(observation: Mapping[str, np.ndarray]) -> collections.Or
     return out
 
 
-def inverted_references(stuck_fins: Mapping[int, float], speed: float, solver: TrimSolver | None = None):
+def inverted_references(
+    stuck_fins: Mapping[int, float], speed: float, solver: TrimSolver | None = None, path_angle: float = 0.0
+):
     """The virtual frame's references of the inverted trim of ``stuck_fins`` {fin: rad} at
-    ``speed`` (m/s): its roll - pi, crab and mapped fins; where it has none, inverted and level."""
-    result = (TrimSolver() if solver is None else solver).solve(stuck_fins, speed, branch="inverted")
+    ``speed`` (m/s) on a path descending at ``path_angle`` (rad): its roll - pi, crab and mapped
+    fins; where it has none, inverted and level."""
+    result = (TrimSolver() if solver is None else solver).solve(
+        stuck_fins, speed, path_angle=path_angle, branch="inverted"
+    )
     if not isinstance(result, Trim):
         return TrimReferences(0.0, 0.0, False, result.summary())
     roll, _, heading = inverted_frame.attitude(result.roll, result.pitch, result.heading)
@@ -116,6 +127,16 @@ class InvertedFlightPolicy:
         time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start).
     lateral_gains, axis_weights : the hold's gains and the allocator's weights
         (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
+    trim_start : start where the vehicle is launched (:func:`inverted_launch`): the references
+        (roll, crab, the allocator's centre) from the inverted trim of the path's angle at t = 0
+        instead of the level one, and the hold's roll and yaw integrals at that trim's fin moments
+        u^2 B delta_trim (rows K, N of :func:`~xauv_mj.control.allocation.fin_moment_matrix`), so
+        every error and demand starts at the launch state, known as for the ESOs. Measured
+        (README.md): with zero integrals the roll demand starts 0.20 N m (of the fins' 0.86) short
+        for fin 2 at -30 deg, the slow integral (T_phi = 5 s) loses the destabilised roll and it
+        falls back upright after 2.8 s; with the level trim's roll reference (0.5 deg off the
+        launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
+        previous round's policy.
     **kwargs : more ControllerPolicy keywords.
     """
 
@@ -129,13 +150,19 @@ class InvertedFlightPolicy:
         lateral_gains: LateralGains = INVERTED_LATERAL_GAINS,
         axis_weights: Any = INVERTED_AXIS_WEIGHTS,
         entry_duration: float | None = ENTRY_DURATION,
+        trim_start: bool = True,
         **kwargs,
     ):
         stuck = dict(scenario.stuck_fin_map)
         trajectory = Sinusoid() if trajectory is None else trajectory
         if entry_duration is not None:  # the controller's path; the task measures against its own
             trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
-        self.trim_references = inverted_references(stuck, _path_speed(trajectory))
+        speed = _path_speed(trajectory)
+        self.level_references = inverted_references(stuck, speed)
+        self.trim_references = self.level_references
+        if trim_start:  # the launch trim's, blended to the level one (__call__)
+            self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
+        self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
@@ -154,6 +181,9 @@ class InvertedFlightPolicy:
             **kwargs,
         )
         self.name = self.inner.name
+        if trim_start and self.trim_references.fins is not None:
+            K, _, N = speed**2 * (self.inner.allocator3.B @ np.array(self.trim_references.fins))
+            self.inner.lateral_hold.set_initial_demands(K, N)
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> InvertedFlightPolicy:
@@ -165,8 +195,21 @@ class InvertedFlightPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
+        if self._blend:
+            self._blend_references(float(timestep.observation["time"]))
         action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
         return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
+
+    def _blend_references(self, t: float) -> None:
+        """The hold's references and the allocator's centre at time t (s): the launch trim's at 0,
+        moving linearly to the level trim's over :data:`REFERENCE_BLEND` (the sinusoid's mean path
+        is level; measured: held at the launch trim's, case 7's mean error is 4.1 mm, not 2.2)."""
+        w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
+        a, b = self.trim_references, self.level_references
+        self.inner.lateral_hold.set_references(
+            a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading)
+        )
+        self.inner.allocator3.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
 
     def diagnostics(self) -> dict:
         """The inner policy's signals (virtual frame)."""

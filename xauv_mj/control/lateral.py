@@ -140,6 +140,7 @@ class LateralHold:
         self._ipsi_max = g.yaw_integral_max / g.k_ipsi if g.k_ipsi > 0.0 else 0.0  # rad s
         self._iphi_max = g.roll_integral_max / g.k_iphi if g.k_iphi > 0.0 else 0.0
         self.set_references(0.0, 0.0)
+        self.set_initial_demands(0.0, 0.0)
         self.reset(0.0)
 
     def set_references(self, roll: float, heading: float) -> None:
@@ -149,12 +150,24 @@ class LateralHold:
         check_finite("heading offset", heading)
         self.roll_ref, self.heading_offset = float(roll), float(heading)
 
+    def set_initial_demands(self, roll_moment: float, yaw_moment: float) -> None:
+        """Start the integrals, at every :meth:`reset`, where they ask ``roll_moment`` and
+        ``yaw_moment`` (N m, within the clamps): a known start's steady moments, e.g. a trim's
+        (:mod:`xauv_mj.control.inverted_flight`); 0, 0 (zero integrals) by default."""
+        g = self.gains
+        for name, value, gain in (("roll", roll_moment, g.k_iphi), ("yaw", yaw_moment, g.k_ipsi)):
+            check_finite(f"initial {name} moment", value)
+            if value != 0.0 and gain == 0.0:
+                raise ValueError(f"an initial {name} moment of {value!r} N m needs its integral gain > 0")
+        self._I_phi0 = saturate(-roll_moment / g.k_iphi, self._iphi_max) if roll_moment else 0.0
+        self._I_psi0 = saturate(-yaw_moment / g.k_ipsi, self._ipsi_max) if yaw_moment else 0.0
+
     def reset(self, t: float) -> None:
-        """Start at time t (s) with zero integrals."""
+        """Start at time t (s) with the integrals of :meth:`set_initial_demands` (default zero)."""
         self._t_prev = float(t)
         self._first = True
-        self.I_psi = 0.0
-        self.I_phi = 0.0
+        self.I_psi = self._I_psi0
+        self.I_phi = self._I_phi0
         self._e_psi = 0.0
         self._phi = 0.0
         self.psi_d = 0.0
