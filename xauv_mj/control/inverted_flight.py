@@ -17,12 +17,13 @@ ratio 0.7 there (:data:`INVERTED_LATERAL_GAINS`). The fins' whole roll authority
 about 4 k_lift u^2 fin_max r_cp = 0.86 N m, what the hydrostatics push with at
 asin(0.86 / 5.86) = 8.4 deg off the trim's roll: beyond that the vehicle falls back upright, so
 the allocator puts roll first (:data:`INVERTED_AXIS_WEIGHTS`). The pitch is unstable too (the BG
-moment turns destabilising), so the start must not shake the vehicle: it is launched at the
-inverted trim's roll and pitch at the path speed (:func:`inverted_launch`, the task's
-``initial_roll``), the ESOs start at that speed (the launch state is known), and the controller
-enters the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 6
-and 7 track within 2.2 mm over 600 s; case 5, the least inverted margin (8.7 deg), falls back
-upright within 5 s.
+moment turns destabilising), so the start must not shake the vehicle: it is launched on the
+inverted trim of the path's angle at t = 0, with its roll, pitch and angle of attack at the path
+speed (:func:`inverted_launch`, the task's ``initial_roll``), the ESOs start at that state, the
+hold's references and integrals start at that trim (``trim_start``), and the controller enters
+the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 5, 6 and 7
+track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
+only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ a process pool:
   (``ControllerPolicy(trim_schedule=True)``, :mod:`xauv_mj.control.trim_references`) on the
   paper's sinusoid: every single stuck fin at the paper's speed, every pair the map says has a
   trim, cases 5-7 at faster path speeds and launched rolled over onto their inverted trims
-  (:mod:`xauv_mj.control.inverted_flight`), and the nominal and disturbance cases for regression;
+  (:mod:`xauv_mj.control.inverted_flight`; so is every grid set whose map trim is the inverted
+  one), and the nominal and disturbance cases for regression;
   each reduced to its steady-state mean position error (lateral deviation included) and maximum
   lateral deviation over t >= 50 s.
 
@@ -54,8 +55,7 @@ BURSTS = (0.4, 20.0)
 LONG_TIME_LIMIT = 600.0  # s
 # Cases 5-7 launched rolled over and flown inverted (:mod:`xauv_mj.control.inverted_flight`):
 # (stuck angle of fin 1 deg, horizon s). Case 7 over 600 s, whose 50-150 s window is the paper's
-# (case 6 over 600 s, measured once: 1.67 mm over 50-150 s, 1.66 mm over 450-600 s, README.md);
-# case 5 falls back upright within 5 s, so 150 s tell all.
+# (cases 5 and 6 over 600 s, measured once: no growth between 50-150 s and 450-600 s, README.md).
 INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, CASE_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
 
 
@@ -159,11 +159,13 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     and the nominal and case-2 regression runs."""
     T = 60.0 if quick else GRID_TIME_LIMIT
     at_paper = [r for r in rows if r["speed"] == PAPER_SPEED]
-    # The grid flies upright, as every task launches: inverted flight holds only some of the sets
-    # whose map trim is inverted (README.md), so it runs on cases 5-7 below.
-    singles = [r["stuck"] for r in at_paper if len(r["stuck"]) == 1]
-    pairs = [r["stuck"] for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
-    specs = [{"stuck": s, "speed": PAPER_SPEED, "time_limit": T} for s in singles + pairs]
+    # A set whose map trim is inverted is launched rolled over onto it and flown inverted (18 of
+    # the 21 such singles hold it, README.md); every other set launches upright.
+    singles = [r for r in at_paper if len(r["stuck"]) == 1]
+    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
+    specs = [
+        {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
+    ]
     if not quick:
         specs += [{"stuck": {"1": a}, "speed": u, "time_limit": CASE_TIME_LIMIT} for _, a, u in FAST_CASES]
         specs += [
@@ -185,6 +187,11 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     T_paper = T if quick else CASE_TIME_LIMIT  # the horizon of today's nominal and case-2 runs
     specs += [{"stuck": {}, "speed": PAPER_SPEED, "time_limit": T_paper, "disturbance": d} for d in (0, 2)]
     return specs
+
+
+def _launch(row: dict) -> dict:
+    """The spec's launch: rolled over where the map's trim is the inverted one."""
+    return {"inverted": True} if row.get("branch") == "inverted" else {}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:

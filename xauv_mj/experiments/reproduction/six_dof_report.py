@@ -227,8 +227,8 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim), "
         "launched upright; for the rows marked inverted, of the inverted-flight policy "
         "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
-        "over at the inverted trim at the path speed. The grid flies upright, so a set whose only trim is "
-        "inverted counts as a miss there.",
+        "over at the inverted trim of the path's angle at the path speed: every grid set whose map trim is "
+        "the inverted one, and cases 5-7.",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
