@@ -10,8 +10,8 @@ a process pool:
   (``ControllerPolicy(trim_schedule=True)``, :mod:`xauv_mj.control.trim_references`) on the
   paper's sinusoid: every single stuck fin at the paper's speed, every pair the map says has a
   trim, cases 5-7 at faster path speeds and launched rolled over onto their inverted trims
-  (:mod:`xauv_mj.control.inverted_flight`; so is every grid set whose map trim is the inverted
-  one), and the nominal and disturbance cases for regression;
+  (:mod:`xauv_mj.control.inverted_flight`; so is every single fin whose map trim is the
+  inverted one), and the nominal and disturbance cases for regression;
   each reduced to its steady-state mean position error (lateral deviation included) and maximum
   lateral deviation over t >= 50 s.
 
@@ -159,8 +159,8 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     and the nominal and case-2 regression runs."""
     T = 60.0 if quick else GRID_TIME_LIMIT
     at_paper = [r for r in rows if r["speed"] == PAPER_SPEED]
-    # A set whose map trim is inverted is launched rolled over onto it and flown inverted (18 of
-    # the 21 such singles hold it, README.md); every other set launches upright.
+    # A single fin whose map trim is inverted is launched rolled over onto it and flown inverted
+    # (18 of the 21 such singles hold it, README.md); every other set launches upright (_launch).
     singles = [r for r in at_paper if len(r["stuck"]) == 1]
     pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
     specs = [
@@ -190,8 +190,11 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
 
 
 def _launch(row: dict) -> dict:
-    """The spec's launch: rolled over where the map's trim is the inverted one."""
-    return {"inverted": True} if row.get("branch") == "inverted" else {}
+    """The spec's launch: rolled over where a single fin's map trim is the inverted one. Pairs
+    launch upright: of the 18 whose map trim is inverted at 1 m/s, 2 have no inverted trim at
+    the path's launch angle and the other 16 fall back upright within 2.5-12 s (README.md)."""
+    single = len(row["stuck"]) == 1
+    return {"inverted": True} if single and row.get("branch") == "inverted" else {}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:

@@ -227,8 +227,9 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim), "
         "launched upright; for the rows marked inverted, of the inverted-flight policy "
         "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
-        "over at the inverted trim of the path's angle at the path speed: every grid set whose map trim is "
-        "the inverted one, and cases 5-7.",
+        "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
+        "is the inverted one, and cases 5-7 (pairs launch upright: none of the 16 inverted pairs tried "
+        "held inverted, README.md).",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
