@@ -17,12 +17,13 @@ ratio 0.7 there (:data:`INVERTED_LATERAL_GAINS`). The fins' whole roll authority
 about 4 k_lift u^2 fin_max r_cp = 0.86 N m, what the hydrostatics push with at
 asin(0.86 / 5.86) = 8.4 deg off the trim's roll: beyond that the vehicle falls back upright, so
 the allocator puts roll first (:data:`INVERTED_AXIS_WEIGHTS`). The pitch is unstable too (the BG
-moment turns destabilising), so the start must not shake the vehicle: it is launched at the
-inverted trim's roll and pitch at the path speed (:func:`inverted_launch`, the task's
-``initial_roll``), the ESOs start at that speed (the launch state is known), and the controller
-enters the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 6
-and 7 track within 2.2 mm over 600 s; case 5, the least inverted margin (8.7 deg), falls back
-upright within 5 s.
+moment turns destabilising), so the start must not shake the vehicle: it is launched on the
+inverted trim of the path's angle at t = 0, with its roll, pitch and angle of attack at the path
+speed (:func:`inverted_launch`, the task's ``initial_roll``), the ESOs start at that state, the
+hold's references and integrals start at that trim (``trim_start``), and the controller enters
+the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 5, 6 and 7
+track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
+only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back.
 """
 
 from __future__ import annotations
@@ -55,19 +56,36 @@ ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inver
 # start made the pitch law dive the vehicle beyond what three fins hold inverted (it fell back
 # upright after 1.3 s); entered over 40 s it tracked to 2.4 mm.
 ENTRY_DURATION = 40.0
+REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the level one's over this
 
 
-def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None):
-    """``scenario`` launched rolled over at its inverted trim at ``speed`` (m/s): the same start
-    position, the trim's pitch, surge ``speed``; and the trim's roll (rad), the task's
-    ``initial_roll``. ValueError naming the binding constraint where the branch has no trim."""
+def launch_path_angle(trajectory) -> float:
+    """The descent angle (rad) of ``trajectory`` at t = 0, where the vehicle is launched."""
+    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
+    return math.atan2(z_dot, x_dot)
+
+
+def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
+    """``scenario`` launched rolled over at the inverted trim of ``trajectory``'s descent angle at
+    t = 0 (default the paper's :class:`~xauv_mj.control.trajectory.Sinusoid`) at ``speed`` (m/s):
+    the same start position, the trim's pitch and angle of attack (u = U cos alpha, w = U sin alpha);
+    and the trim's roll (rad), the task's ``initial_roll``. ValueError naming the binding
+    constraint where the branch has no trim.
+
+    Why the path's angle and alpha: measured on case 5, launched at the level trim with w = 0 onto
+    the sinusoid (5.7 deg descent at t = 0), the angle of attack builds up over the first second, the
+    kinematic law pitches the nose down after it (theta -4.6 -> -13 deg), the destabilising inverted
+    BG moment takes the rest and three fins at their limit cannot stop it: it fell back upright
+    after 3.6 s. Launched at the trim of the path's angle, the same controller holds it (README.md)."""
+    trajectory = Sinusoid(speed=speed) if trajectory is None else trajectory
     result = (TrimSolver() if solver is None else solver).solve(
-        scenario.stuck_fin_map, speed, branch="inverted"
+        scenario.stuck_fin_map, speed, path_angle=launch_path_angle(trajectory), branch="inverted"
     )
     if not isinstance(result, Trim):
         raise ValueError(f"no inverted launch for {scenario.name!r}: {result.summary()}")
     x, z, *_ = scenario.initial_state
-    return dataclasses.replace(scenario, initial_state=(x, z, result.pitch, speed, 0.0, 0.0)), result.roll
+    u, w = speed * math.cos(result.alpha), speed * math.sin(result.alpha)
+    return dataclasses.replace(scenario, initial_state=(x, z, result.pitch, u, w, 0.0)), result.roll
 
 
 def virtual_observation(observation: Mapping[str, np.ndarray]) -> collections.OrderedDict:
@@ -84,10 +102,15 @@ def virtual_observation(observation: Mapping[str, np.ndarray]) -> collections.Or
     return out
 
 
-def inverted_references(stuck_fins: Mapping[int, float], speed: float, solver: TrimSolver | None = None):
+def inverted_references(
+    stuck_fins: Mapping[int, float], speed: float, solver: TrimSolver | None = None, path_angle: float = 0.0
+):
     """The virtual frame's references of the inverted trim of ``stuck_fins`` {fin: rad} at
-    ``speed`` (m/s): its roll - pi, crab and mapped fins; where it has none, inverted and level."""
-    result = (TrimSolver() if solver is None else solver).solve(stuck_fins, speed, branch="inverted")
+    ``speed`` (m/s) on a path descending at ``path_angle`` (rad): its roll - pi, crab and mapped
+    fins; where it has none, inverted and level."""
+    result = (TrimSolver() if solver is None else solver).solve(
+        stuck_fins, speed, path_angle=path_angle, branch="inverted"
+    )
     if not isinstance(result, Trim):
         return TrimReferences(0.0, 0.0, False, result.summary())
     roll, _, heading = inverted_frame.attitude(result.roll, result.pitch, result.heading)
@@ -105,6 +128,16 @@ class InvertedFlightPolicy:
         time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start).
     lateral_gains, axis_weights : the hold's gains and the allocator's weights
         (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
+    trim_start : start where the vehicle is launched (:func:`inverted_launch`): the references
+        (roll, crab, the allocator's centre) from the inverted trim of the path's angle at t = 0
+        instead of the level one, and the hold's roll and yaw integrals at that trim's fin moments
+        u^2 B delta_trim (rows K, N of :func:`~xauv_mj.control.allocation.fin_moment_matrix`), so
+        every error and demand starts at the launch state, known as for the ESOs. Measured
+        (README.md): with zero integrals the roll demand starts 0.20 N m (of the fins' 0.86) short
+        for fin 2 at -30 deg, the slow integral (T_phi = 5 s) loses the destabilised roll and it
+        falls back upright after 2.8 s; with the level trim's roll reference (0.5 deg off the
+        launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
+        previous round's policy.
     **kwargs : more ControllerPolicy keywords.
     """
 
@@ -118,13 +151,19 @@ class InvertedFlightPolicy:
         lateral_gains: LateralGains = INVERTED_LATERAL_GAINS,
         axis_weights: Any = INVERTED_AXIS_WEIGHTS,
         entry_duration: float | None = ENTRY_DURATION,
+        trim_start: bool = True,
         **kwargs,
     ):
         stuck = dict(scenario.stuck_fin_map)
         trajectory = Sinusoid() if trajectory is None else trajectory
         if entry_duration is not None:  # the controller's path; the task measures against its own
             trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
-        self.trim_references = inverted_references(stuck, path_speed(trajectory))
+        speed = path_speed(trajectory)
+        self.level_references = inverted_references(stuck, speed)
+        self.trim_references = self.level_references
+        if trim_start:  # the launch trim's, blended to the level one (__call__)
+            self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
+        self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
@@ -143,6 +182,9 @@ class InvertedFlightPolicy:
             **kwargs,
         )
         self.name = self.inner.name
+        if trim_start and self.trim_references.fins is not None:
+            K, _, N = speed**2 * (self.inner.allocator3.B @ np.array(self.trim_references.fins))
+            self.inner.lateral_hold.set_initial_demands(K, N)
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> InvertedFlightPolicy:
@@ -154,8 +196,21 @@ class InvertedFlightPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
+        if self._blend:
+            self._blend_references(float(timestep.observation["time"]))
         action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
         return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
+
+    def _blend_references(self, t: float) -> None:
+        """The hold's references and the allocator's centre at time t (s): the launch trim's at 0,
+        moving linearly to the level trim's over :data:`REFERENCE_BLEND` (the sinusoid's mean path
+        is level; measured: held at the launch trim's, case 7's mean error is 4.1 mm, not 2.2)."""
+        w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
+        a, b = self.trim_references, self.level_references
+        self.inner.lateral_hold.set_references(
+            a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading)
+        )
+        self.inner.allocator3.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
 
     def diagnostics(self) -> dict:
         """The inner policy's signals (virtual frame)."""
