@@ -346,7 +346,9 @@ class TrimSolver:
                 method="SLSQP",
                 bounds=bounds,
                 constraints=constraints,
-                options=dict(maxiter=40, ftol=1e-12),
+                options=dict(
+                    maxiter=40, ftol=1e-9
+                ),  # 1e-12 gave the same map (every verdict, margins to 1e-3 deg), 10 % slower
             )
             r = np.max(np.abs(self.model.residual(res.x[:8], speed, *path)))
             if r <= RESIDUAL_TOL:

@@ -162,7 +162,9 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     # A single fin whose map trim is inverted is launched rolled over onto it and flown inverted
     # (18 of the 21 such singles hold it, README.md); every other set launches upright (_launch).
     singles = [r for r in at_paper if len(r["stuck"]) == 1]
-    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"]]
+    # Pairs fly upright: one whose only trim is inverted is a miss without a run (none of the 16
+    # inverted pairs tried held inverted, README.md), which spares the reproduction 18 runs.
+    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"] and r.get("branch") != "inverted"]
     specs = [
         {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
     ]
@@ -176,9 +178,14 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
             {"stuck": {"1": a}, "speed": PAPER_SPEED, "time_limit": CASE_TIME_LIMIT, "bursts": list(BURSTS)}
             for a in (10.0, 20.0, 30.0)
         ]
+        # case 5 over 600 s with the speed bursts (upright without them it grows: 31 m, README.md)
         specs += [
-            {"stuck": {"1": 10.0}, "speed": PAPER_SPEED, "time_limit": LONG_TIME_LIMIT, **extra}
-            for extra in ({}, {"bursts": list(BURSTS)})
+            {
+                "stuck": {"1": 10.0},
+                "speed": PAPER_SPEED,
+                "time_limit": LONG_TIME_LIMIT,
+                "bursts": list(BURSTS),
+            }
         ]
         specs += [
             {"stuck": {"1": a}, "speed": PAPER_SPEED, "time_limit": T_case, "inverted": True}

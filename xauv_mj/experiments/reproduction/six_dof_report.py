@@ -170,13 +170,27 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
 
     misses = [(r, m) for r, m in with_trim if not met(r)]
     on_path = [(r, m) for r, m in with_trim if m.get("sinusoid_feasible", True)]
+    flown = {_key(r["stuck"]) for r in grid}
+    unflown = [
+        m
+        for m in rows
+        if m["speed"] == PAPER_SPEED
+        and len(m["stuck"]) == n_fins
+        and m["feasible"]
+        and _key(m["stuck"]) not in flown
+    ]
     what = "single stuck fins" if n_fins == 1 else "stuck pairs"
     limit = f"<= {target * 100:.0f} cm mean" + (f", <= {lateral * 100:.0f} cm lateral" if lateral else "")
     out = [
         f"- {what} with a straight-and-level trim at {PAPER_SPEED:g} m/s: {len(with_trim) - len(misses)} "
-        f"of {len(with_trim)} meet {limit}; of the {len(on_path)} with a trim at every phase of the "
-        f"sinusoid, {sum(met(r) for r, _ in on_path)} meet it."
+        f"of {len(with_trim) + len(unflown)} meet {limit}; of the {len(on_path)} flown with a trim at every "
+        f"phase of the sinusoid, {sum(met(r) for r, _ in on_path)} meet it."
     ]
+    if unflown:
+        out.append(
+            f"  - {len(unflown)} misses not flown: their only trim is the inverted one, and pairs fly upright "
+            "(none of the 16 inverted pairs tried held inverted, README.md)"
+        )
     for r, m in misses:
         out.append(
             f"  - miss: {_stuck_text(r['stuck'])} deg: {r['mean'] * 100:.1f} cm mean, "
