@@ -354,7 +354,7 @@ def stall_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def add_subcommand(subparsers) -> None:
-    """``xauv conditions [--n N] [--jobs J] [--out DIR] [--duration S] [--backend]``."""
+    """``xauv conditions [--n N] [--n-sweep M] [--jobs J] [--out DIR] [--duration S] [--backend]``."""
     p = subparsers.add_parser("conditions", help="the real-conditions report: Monte Carlo per condition")
     p.add_argument("--n", type=int, default=100, help="episodes per condition and controller (default 100)")
     p.add_argument(
