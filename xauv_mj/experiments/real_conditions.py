@@ -251,23 +251,18 @@ def breaking_level(sweep: Sweep, results: Mapping[str, Sequence[Mapping[str, Any
     """The first level of ``sweep`` at which ``controller`` fails more than BREAK_FAILURE_RATE of
     its episodes (None: no level run breaks it), and that failure rate."""
     for level, c in zip(sweep.levels, sweep.conditions):
-        rows = [r for r in results.get(c.name, ()) if r["controller"] == controller]
-        if not rows:
-            continue
-        rate = sum(map(mc_summary.failed, rows)) / len(rows)
-        if rate > BREAK_FAILURE_RATE:
-            return level, rate
+        s = _by_controller(results.get(c.name, ())).get(controller)
+        if s is not None and s["failure_rate"] > BREAK_FAILURE_RATE:
+            return level, s["failure_rate"]
     return None, 0.0
 
 
-def _cell(rows: Sequence[Mapping[str, Any]]) -> str:
-    """'failure rate, median AVE' of one controller's rows at one level."""
-    if not rows:
+def _cell(s: Mapping[str, Any] | None) -> str:
+    """'failure rate, median AVE' of one controller's summary at one level."""
+    if s is None:
         return "-"
-    rate = sum(map(mc_summary.failed, rows)) / len(rows)
-    ok = sorted(r["AVE"] for r in rows if not mc_summary.failed(r))
-    ave = f"{100 * ok[len(ok) // 2]:.1f} cm" if ok else "-"
-    return f"{100 * rate:.0f} %, {ave}"
+    ave = "-" if not math.isfinite(s["AVE_median"]) else f"{100 * s['AVE_median']:.1f} cm"
+    return f"{100 * s['failure_rate']:.0f} %, {ave}"
 
 
 def sweeps_markdown(
@@ -288,8 +283,8 @@ def sweeps_markdown(
         lines += ["", f"### {sweep.name}", "", f"| {sweep.unit} | " + " | ".join(present) + " |"]
         lines.append("|---" * (len(present) + 1) + "|")
         for level, c in zip(sweep.levels, sweep.conditions):
-            rows = results.get(c.name, ())
-            cells = [_cell([r for r in rows if r["controller"] == n]) for n in present]
+            summary = _by_controller(results.get(c.name, ()))
+            cells = [_cell(summary.get(n)) for n in present]
             lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
         lines.append("")
         for name in present:
