@@ -1,6 +1,6 @@
 """What the three plants share: one factory per paper scenario, registered with TaggedTasks.
 
-A plant module supplies ``make_physics(scenario, params) -> Physics`` and a ``free`` flag; :func:`register_tasks`
+A plant module supplies ``make_physics(scenario, params, scenery) -> Physics`` and a ``free`` flag; :func:`register_tasks`
 fills its ``SUITE`` with the same task names on every plant, so any scenario runs on any plant.
 """
 
@@ -13,12 +13,13 @@ from typing import Any
 from dm_control.rl import control
 from dm_control.utils import containers
 
+from xauv_mj.errors import check_bool
 from xauv_mj.tasks import fault_tasks, scenarios
 from xauv_mj.tasks.base import CONTROL_TIMESTEP, TrackingTask
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.params import VehicleParams
 
-PhysicsFactory = Callable[[Scenario, VehicleParams], Any]
+PhysicsFactory = Callable[[Scenario, VehicleParams, bool], Any]
 
 # Tags of the named tasks; 'paper' marks those the paper itself ran.
 _TAGS = {
@@ -51,11 +52,14 @@ def make_environment(
     faults: tuple = (),
     dvl_outages: tuple = (),
     initial_roll: float = 0.0,
+    scenery: bool = True,
 ) -> control.Environment:
     """A control.Environment for ``scenario`` on the physics ``make_physics`` builds.
 
     ``params`` (default ``VehicleParams()``) is the reading of the vehicle's coefficients that the
     plant simulates and the task takes its actuator limits from; ValueError if it is not one.
+    ``scenery=False`` leaves out the scene's visual surroundings (the same dynamics, faster), for
+    runs that never render.
     """
     if params is None:
         params = VehicleParams()
@@ -70,7 +74,7 @@ def make_environment(
     for fault in faults:
         fault.check_within(scenario.time_limit)
     environment_kwargs.setdefault("control_timestep", CONTROL_TIMESTEP)
-    physics = make_physics(scenario, params)
+    physics = make_physics(scenario, params, check_bool("scenery", scenery))
     task = TrackingTask(
         scenario,
         free=free,
@@ -102,6 +106,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
             fin_stall=None,
             sensors="ideal",
             initial_roll=0.0,
+            scenery=True,
         ):
             return make_environment(
                 scenarios.with_conditions(sc, current=current, uncertainty=uncertainty, fin_stall=fin_stall),
@@ -115,6 +120,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
                 environment_kwargs=environment_kwargs,
                 sensors=sensors,
                 initial_roll=initial_roll,
+                scenery=scenery,
             )
 
         factory.__name__ = factory.__qualname__ = sc.name
@@ -137,6 +143,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
         uncertainty=None,
         fin_stall=None,
         sensors="ideal",
+        scenery=True,
     ):
         return factory_for(scenarios.stuck_sweep(angle_deg, fin))(
             current=current,
@@ -149,6 +156,7 @@ def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, 
             params=params,
             environment_kwargs=environment_kwargs,
             sensors=sensors,
+            scenery=scenery,
         )
 
     stuck_sweep.__doc__ = (

@@ -71,6 +71,7 @@ def register_fault_tasks(suite, make_environment) -> None:
             current=None,
             uncertainty=None,
             fin_stall=None,
+            scenery=True,
         ):
             rng = _random_state(random)
             limit = nominal.time_limit if time_limit is None else time_limit
@@ -91,6 +92,7 @@ def register_fault_tasks(suite, make_environment) -> None:
                 sensors=sensors,
                 faults=faults,
                 dvl_outages=outages,
+                scenery=scenery,
             )
 
         factory.__doc__ = doc

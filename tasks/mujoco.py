@@ -14,8 +14,11 @@ SUITE = containers.TaggedTasks()
 VARIANT = "planar"  # the MJCF's mechanical variant
 
 
-def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams(), variant: str = VARIANT):
-    """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step."""
+def make_physics(
+    scenario: Scenario, params: VehicleParams = VehicleParams(), scenery: bool = True, variant: str = VARIANT
+):
+    """MuJoCo physics for ``scenario``: its disturbance and stuck fins applied in every physics step;
+    ``scenery`` as :func:`xauv_mj.vehicle.physics.load_physics`."""
     return load_physics(
         variant,
         params=params,
@@ -25,6 +28,7 @@ def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams(), va
         stuck_fins=scenario.stuck_fin_map or None,
         current=scenario.current,
         stall=scenario.fin_stall,
+        scenery=scenery,
     )
 
 

@@ -13,9 +13,9 @@ SUITE = containers.TaggedTasks()
 VARIANT = "free"  # the MJCF's mechanical variant
 
 
-def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams()):
+def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams(), scenery: bool = True):
     """6-DOF MuJoCo physics for ``scenario``."""
-    return mujoco.make_physics(scenario, params, variant=VARIANT)
+    return mujoco.make_physics(scenario, params, scenery, variant=VARIANT)
 
 
 register_tasks(SUITE, make_physics, free=True)

@@ -13,8 +13,13 @@ from xauv_mj.vehicle.params import VehicleParams
 SUITE = containers.TaggedTasks()
 
 
-def make_physics(scenario: Scenario, params: VehicleParams = VehicleParams()) -> PaperPhysics:
-    """The paper's plant with the scenario's disturbance, current and ideal fins (stuck ones frozen)."""
+def make_physics(
+    scenario: Scenario, params: VehicleParams = VehicleParams(), scenery: bool = True
+) -> PaperPhysics:
+    """The paper's plant with the scenario's disturbance, current and ideal fins (stuck ones frozen).
+
+    ``scenery`` changes nothing: the ODE has no MuJoCo model to draw."""
+    del scenery
     if scenario.fin_stall is not None:
         raise ValueError(
             f"fin_stall={scenario.fin_stall!r}: the paper plant keeps eq. (4)'s linear lift; "

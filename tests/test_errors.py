@@ -2,9 +2,10 @@
 
 import math
 
+import numpy as np
 import pytest
 
-from xauv_mj.errors import check_positive
+from xauv_mj.errors import check_bool, check_positive
 
 
 def test_check_positive_returns_the_float_and_names_a_bad_value():
@@ -13,3 +14,11 @@ def test_check_positive_returns_the_float_and_names_a_bad_value():
     for bad in (0, -1.0, math.nan, math.inf, "fast", None, True):
         with pytest.raises(ValueError, match=r"speed must be a finite number > 0 \(m/s\), got"):
             check_positive("speed", bad, "m/s")
+
+
+def test_check_bool_returns_the_bool_and_names_anything_else():
+    assert check_bool("flag", True) is True
+    assert check_bool("flag", np.bool_(False)) is False
+    for bad in (0, 1, "yes", None):
+        with pytest.raises(ValueError, match=f"flag must be True or False, got {bad!r}"):
+            check_bool("flag", bad)

@@ -27,6 +27,13 @@ def check_finite(name: str, value) -> None:
         raise ValueError(f"{name} must be finite, got {value!r}")
 
 
+def check_bool(name: str, value) -> bool:
+    """``value`` if it is True or False (not 0, 1 or "yes"); else ValueError naming ``name`` and it."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def check_positive(name: str, value, unit: str = "") -> float:
     """``value`` as a float if it is a finite number > 0; else ValueError naming ``name`` and it."""
     try:

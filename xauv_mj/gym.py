@@ -25,6 +25,7 @@ from gymnasium.wrappers import FlattenObservation
 from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
 from xauv_mj import tasks
+from xauv_mj.errors import check_bool
 
 NAMESPACE = "xauv_mj"
 VERSION = 0
@@ -70,8 +71,7 @@ def make_env(
     ``task_kwargs`` and ``environment_kwargs`` are those of :func:`xauv_mj.tasks.load`;
     ``render_mode`` is Shimmy's ("rgb_array" renders the MuJoCo plants' scene).
     """
-    if not isinstance(flatten, bool):
-        raise ValueError(f"flatten must be True or False, got {flatten!r}")
+    check_bool("flatten", flatten)
     dm_env = tasks.load(
         plant,
         task,

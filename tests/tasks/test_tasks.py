@@ -368,3 +368,23 @@ def test_tracking_error_is_position_minus_reference_and_its_norm_the_position_er
     assert e_y == (pytest.approx(y, abs=1e-12) if plant == "mujoco-6dof" else 0.0)
     assert abs(e_y) == pytest.approx(0.4 if plant == "mujoco-6dof" else 0.0, abs=1e-9)
     assert task.position_error(physics) == pytest.approx(math.hypot(e_x, e_y, e_z), rel=1e-15)
+
+
+@pytest.mark.parametrize("plant", ["mujoco", "mujoco-6dof"])
+def test_without_scenery_the_dynamics_are_bit_identical(plant):
+    """scenery=False drops only the scene's visual geoms: the same states, step for step, exactly
+    (those geoms have no contacts and no mass, so MuJoCo computes the same numbers)."""
+    states, ngeom = [], []
+    for scenery in (True, False):
+        env = tasks.load(plant, "case5", task_kwargs={"time_limit": 2.0, "scenery": scenery, "random": 0})
+        env.reset()
+        action = np.array([8.0, 0.1, -0.1, 0.1, -0.1])
+        states.append(np.array([env.step(action) and env.physics.data.qpos.copy() for _ in range(100)]))
+        ngeom.append(env.physics.model.ngeom)
+    assert ngeom[1] < ngeom[0]  # the seabed, board, staffs and surface are gone
+    np.testing.assert_array_equal(states[0], states[1])
+
+
+def test_scenery_must_be_a_bool():
+    with pytest.raises(ValueError, match="scenery must be True or False, got 'no'"):
+        tasks.load("mujoco", "nominal", task_kwargs={"scenery": "no"})

@@ -93,7 +93,7 @@ def _simulate(episode: Episode) -> tuple[dict[str, np.ndarray], Any, ControllerP
         episode.plant,
         seed=episode.seed,
         time_limit=episode.time_limit,
-        task_kwargs=dict(episode.task_kwargs),
+        task_kwargs={**dict(episode.task_kwargs), "scenery": False},  # never rendered: the faster model
     )
     controller, policy_kwargs = policy_arguments(episode.controller)
     policy = ControllerPolicy.for_environment(env, controller, **policy_kwargs)

@@ -337,7 +337,8 @@ def run(
         seed=seed,
         time_limit=time_limit,
         params=params,
-        task_kwargs=task_kwargs,
+        # the scene's visual surroundings only where a video draws them: the same dynamics, faster
+        task_kwargs={"scenery": bool(video), **(task_kwargs or {})},
         environment_kwargs=environment_kwargs,
     )
     out = ensure_writable_dir(out_dir) if out_dir is not None else None

@@ -61,8 +61,13 @@ def model_dir() -> pathlib.Path:
 
 
 def scene_path() -> pathlib.Path:
-    """Path of models/scene.xml."""
+    """Path of models/scene.xml: the vehicle in its visual surroundings."""
     return model_dir() / "scene.xml"
+
+
+def vehicle_path() -> pathlib.Path:
+    """Path of models/xauv.xml: the vehicle alone, everything its dynamics need."""
+    return model_dir() / "xauv.xml"
 
 
 def _check_variant(variant: str) -> str:
@@ -126,13 +131,18 @@ def build_spec(
     params: VehicleParams = VehicleParams(),
     lateral: LateralParams = LateralParams(),
     timestep: float | None = None,
+    scenery: bool = True,
 ) -> mujoco.MjSpec:
     """The MjSpec of models/scene.xml in ``variant`` with the values of params.py applied.
 
-    ``timestep`` (s) overrides the XML's physics step.
+    ``timestep`` (s) overrides the XML's physics step. ``scenery=False`` builds models/xauv.xml
+    alone: the same dynamics without the scene's visual-only geoms, for runs that never render.
+    Those 74 world geoms cost MuJoCo's kinematics 1.9 us in every physics step, about 5 % of a
+    planar closed-loop control step, and their parse and compile 26 ms an episode
+    (benchmarks/bench_physics.py).
     """
     _check_variant(variant)
-    spec = mujoco.MjSpec.from_file(str(scene_path()))
+    spec = mujoco.MjSpec.from_file(str(scene_path() if scenery else vehicle_path()))
     if variant == "planar":
         _make_planar(spec)
     hull = spec.body("hull")
@@ -169,6 +179,7 @@ def load_physics(
     paper_coupling: bool = False,
     current: CurrentField | None = None,
     stall: FinStall | None = None,
+    scenery: bool = True,
 ) -> AUVPhysics:
     """Build the vehicle in ``variant`` ("planar" or "free") as an :class:`AUVPhysics`.
 
@@ -184,10 +195,11 @@ def load_physics(
         MuJoCo's physical rigid body.
     current : a steady water current (:mod:`xauv_mj.vehicle.currents`); None: still water.
     stall : fin stall and drag (:mod:`xauv_mj.vehicle.fin_stall`); None: eq. (4)'s linear lift.
+    scenery : the scene's visual surroundings (:func:`build_spec`); False for runs that never render.
     """
     _check_variant(variant)
     stuck = check_stuck_fins(stuck_fins, params.fin_max)
-    model = build_spec(variant, params=params, lateral=lateral, timestep=timestep).compile()
+    model = build_spec(variant, params=params, lateral=lateral, timestep=timestep, scenery=scenery).compile()
     physics = AUVPhysics.from_model(dm_core.MjModel(model))
     physics.configure(
         variant,
