@@ -36,7 +36,8 @@ def closed_loop(plant: str, seconds: float, controller: str = "proposed", repeat
     """Wall time of one episode, and how it splits: physics, task + dm_control, runner log, controller."""
     best = dict(full=math.inf, zero=math.inf, env=math.inf, physics=math.inf)
     for _ in range(repeats):
-        env = runner.make_environment("nominal", plant, time_limit=seconds)
+        # headless, as runner.run and the Monte Carlo build it (the scene's visual geoms left out)
+        env = runner.make_environment("nominal", plant, time_limit=seconds, task_kwargs={"scenery": False})
         policy = ControllerPolicy.for_environment(env, controller)
         t0 = time.perf_counter()
         log = runner.run_episode(env, policy)
