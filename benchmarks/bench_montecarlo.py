@@ -2,12 +2,15 @@
 
 Targets (issue 11): 1,000 planar episodes of 150 s in <= 10 min with 2 jobs; 2 jobs >= 1.8x as
 fast as 1. Runs ``--episodes`` episodes (default 40) of ``random_start`` with the proposed
-controller, first with one job then with two, each into a fresh folder, and extrapolates the
-wall time of 1,000. Run:
+controller for each job count of ``--jobs`` (default 1 then 2), each into a fresh folder. For each
+it prints the wall time, the steady rate (episodes a second between the first and the last to
+finish, so without the workers' start-up: a fresh interpreter each, its imports and first
+episode) and the wall time 1,000 episodes take at that rate after that start-up. Run:
 
-    python benchmarks/bench_montecarlo.py [--episodes 40] [--task random_start] [--backend local]
+    python benchmarks/bench_montecarlo.py [--episodes 40] [--jobs 1 2] [--task random_start]
 
-Prints the figures; asserts nothing (timings depend on the machine and its load).
+``--episodes 1000 --jobs 2`` measures the target itself. Prints the figures; asserts nothing
+(timings depend on the machine and its load).
 """
 
 from __future__ import annotations
@@ -20,37 +23,47 @@ import time
 from xauv_mj.experiments import montecarlo as mc
 
 
-def throughput(task: str, episodes: int, jobs: int, backend: str, first_seed: int) -> float:
-    """Wall seconds of ``episodes`` fresh episodes with ``jobs`` workers (pool start-up included)."""
+def throughput(task: str, episodes: int, jobs: int, backend: str, first_seed: int) -> dict[str, float]:
+    """Wall time of ``episodes`` fresh episodes with ``jobs`` workers, its steady rate and start-up."""
     plan = mc.plan(task, episodes, plants=("mujoco",), controllers=("proposed",), first_seed=first_seed)
+    finished = []
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        rows = mc.run(plan, out, jobs=jobs, backend=backend)
+        rows = mc.run(
+            plan, out, jobs=jobs, backend=backend, on_row=lambda row: finished.append(time.perf_counter())
+        )
         wall = time.perf_counter() - start
     bad = [r["seed"] for r in rows if r["status"] != "ok"]
     if bad:
         print(f"  (episodes not ok: seeds {bad})")
-    return wall
+    # The first `jobs` episodes carry the start-up; the rate is that of the rest.
+    first = finished[jobs - 1] - start
+    rate = (len(finished) - jobs) / (finished[-1] - finished[jobs - 1])
+    return {"wall": wall, "rate": rate, "startup": first, "1000": first + (1000 - jobs) / rate}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=40)
+    parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--task", default="random_start")
     parser.add_argument("--backend", default="local")
     args = parser.parse_args()
     print(f"cpus: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")
     results = {}
-    for jobs in (1, 2):
-        # Different seeds for the two runs: nothing is cached, and the work per episode is alike.
-        wall = throughput(args.task, args.episodes, jobs, args.backend, first_seed=1000 * jobs)
-        results[jobs] = wall
-        per = wall / args.episodes
+    for jobs in args.jobs:
+        # Different seeds for each run: nothing is cached, and the work per episode is alike.
+        r = throughput(args.task, args.episodes, jobs, args.backend, first_seed=1000 * jobs)
+        results[jobs] = r
         print(
-            f"jobs {jobs}: {args.episodes} episodes in {wall:.1f} s = {per:.2f} s/episode; "
-            f"1,000 episodes would take {1000 * per / 60:.1f} min"
+            f"jobs {jobs}: {args.episodes} episodes in {r['wall']:.1f} s ({r['wall'] / args.episodes:.2f} s an "
+            f"episode); steady {1 / r['rate']:.3f} s an episode after {r['startup']:.1f} s of start-up; "
+            f"1,000 episodes: {r['1000'] / 60:.1f} min"
         )
-    print(f"speed-up of 2 jobs over 1: {results[1] / results[2]:.2f}x (target >= 1.8x)")
+    if 1 in results and 2 in results:
+        print(
+            f"speed-up of 2 jobs over 1, steady rates: {results[2]['rate'] / results[1]['rate']:.2f}x (target >= 1.8x)"
+        )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
