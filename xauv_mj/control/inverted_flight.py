@@ -36,8 +36,10 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains
+from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, design_gains
+from xauv_mj.control.path_trims import PathTrims
 from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.roll_steering import RollSteering, tie
 from xauv_mj.control.trajectory import Entry, Sinusoid, path_speed
 from xauv_mj.control.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
@@ -50,6 +52,14 @@ INVERTED_LATERAL_GAINS = LateralGains(
     k_p=2.0 * 0.7 * _OMEGA_0 * ROLL_INERTIA,  # N m s/rad
 )
 INVERTED_AXIS_WEIGHTS = (20.0, 1.0, 2.0)  # (w_K, w_M, w_N): roll first, it is unstable
+# With two free fins the yaw moment comes through the roll loop (control/roll_steering.py): the
+# heading loop at 0.5 rad/s (lookahead 12 m) instead of 1, a decade below the roll loop's 4.9 rad/s
+# and its right-half-plane zero. Measured (fins 1:+15 2:-15 deg, 100 s): 0.5 rad/s tracks within
+# 1.4 cm; 1 rad/s falls back upright (README.md, "6-DOF trim map").
+_STEERED_YAW = design_gains(omega_psi=0.5)
+STEERED_LATERAL_GAINS = dataclasses.replace(
+    INVERTED_LATERAL_GAINS, **{k: _STEERED_YAW[k] for k in ("lateral_lookahead", "k_psi", "k_r", "k_ipsi")}
+)
 ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inverted
 # s: the controller enters the path from the start depth over this time (Entry), not in one
 # step: measured on case 7 launched at its trim 3 m above the path, the paper's path from the
@@ -152,6 +162,7 @@ class InvertedFlightPolicy:
         axis_weights: Any = INVERTED_AXIS_WEIGHTS,
         entry_duration: float | None = ENTRY_DURATION,
         trim_start: bool = True,
+        roll_steering: bool = True,
         **kwargs,
     ):
         stuck = dict(scenario.stuck_fin_map)
@@ -165,6 +176,14 @@ class InvertedFlightPolicy:
             self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
+        self.steering = self.path_trims = None  # two free fins: the roll angle steers the third axis (roll_steering)
+        if roll_steering and self.level_references.fins is not None and tie(dict(virtual)) is not None:
+            self.steering = RollSteering(dict(virtual), speed)
+            self.path_trims = PathTrims(stuck, speed, trajectory)
+            if axis_weights is INVERTED_AXIS_WEIGHTS:
+                axis_weights = self.steering.weights()
+            if lateral_gains is INVERTED_LATERAL_GAINS:
+                lateral_gains = STEERED_LATERAL_GAINS
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
         u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
@@ -196,25 +215,41 @@ class InvertedFlightPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
-        if self._blend:
-            self._blend_references(float(timestep.observation["time"]))
+        if self._blend or self.steering is not None:
+            self._set_references(float(timestep.observation["time"]), timestep.first())
         action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
         return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
 
-    def _blend_references(self, t: float) -> None:
-        """The hold's references and the allocator's centre at time t (s): the launch trim's at 0,
-        moving linearly to the level trim's over :data:`REFERENCE_BLEND` (the sinusoid's mean path
-        is level; measured: held at the launch trim's, case 7's mean error is 4.1 mm, not 2.2)."""
-        w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
-        a, b = self.trim_references, self.level_references
-        self.inner.lateral_hold.set_references(
-            a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading)
-        )
-        self.inner.allocator3.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
+    def _set_references(self, t: float, first: bool) -> None:
+        """The hold's references and the allocator's centre at time t (s).
+
+        Blended (``trim_start``): the launch trim's at 0, moving linearly to the level trim's over
+        :data:`REFERENCE_BLEND` (the sinusoid's mean path is level; measured: held at the launch
+        trim's, case 7's mean error is 4.1 mm, not 2.2). With two free fins: the trim at the
+        reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`), and the roll
+        reference adds :class:`~xauv_mj.control.roll_steering.RollSteering`'s offset for the last
+        step's demand on the tied axis (the hold's N_d or the pitch law's tau_qd; none at the
+        first step)."""
+        hold, allocator = self.inner.lateral_hold, self.inner.allocator3
+        if self.steering is None:
+            w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
+            a, b = self.trim_references, self.level_references
+            hold.set_references(a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading))
+            allocator.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
+            return
+        refs = self.path_trims.at(t)
+        allocator.trim_fins = np.array(refs.fins)
+        demand = hold.N_d if self.steering.axis_name == "N" else self.inner.controller.state.tau_qd
+        offset = 0.0 if first else self.steering.offset_for(demand, allocator.trim_fins)
+        self.steering.offset = offset
+        hold.set_references(refs.roll + offset, refs.heading)
 
     def diagnostics(self) -> dict:
-        """The inner policy's signals (virtual frame)."""
-        return self.inner.diagnostics()
+        """The inner policy's signals (virtual frame), and the roll steering's offset (rad)."""
+        d = self.inner.diagnostics()
+        if self.steering is not None:
+            d["roll_offset"] = self.steering.offset
+        return d
 
 
 def flight_policy(env, controller: str = "proposed", **kwargs):

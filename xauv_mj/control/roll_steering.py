@@ -1,0 +1,119 @@
+"""Roll steering: the third moment of a vehicle flying inverted on two free fins (beyond the paper).
+
+Two free fins span only a plane of the (K, M, N) moments: the columns of
+:func:`~xauv_mj.control.allocation.fin_moment_matrix` are (-a, -b, -b), (-a, b, -b), (a, -b, -b),
+(a, b, -b) times u^2 (a = 0.41, b = 2.17 N m s^2/(m^2 rad)), so two adjacent free fins tie the roll
+moment to the yaw moment (free 1, 2 or 3, 4: K = +-(a / b) N, M free) or to the pitch moment
+(free 1, 4 or 2, 3: K = +-(a / b) M, N free), and two diagonal ones tie M to N (K free). Rolled over
+the roll is unstable (the CG above the CB, a pole at sqrt(W z_g / J_x) = 4.9 rad/s) and so is the
+pitch: the allocator must meet both, and with three axes asked of two fins it gives the third up.
+Measured (README.md, "6-DOF trim map"): fins 1:+15 2:-15 deg, the yaw demand grows from 0.07 to
+5.2 N m in 2 s while the fins hold roll and pitch, and the roll goes at 2.5 s.
+
+The roll angle is the third actuator. In the virtual upright frame of
+:mod:`xauv_mj.vehicle.inverted_frame` the hydrostatic roll moment is +W z_g phi (destabilising), so
+a roll held at phi needs the fins' K = -W z_g phi in steady state, and with the tie the tied axis
+Y gets c K = -c W z_g phi (c = Y / K along the tie, +-b / a = +-5.2): 31 N m/rad, 0.54 N m per deg.
+:class:`RollSteering` turns the demand on the tied axis (the hold's yaw demand, or the paper's pitch
+demand tau_qd) into a roll reference offset from the trim's, phi_r = phi_trim - (Y_d - Y_trim) /
+(c W z_g), clipped to what the free fins' margin holds, and asks the allocator only for the two
+axes the fins can give (the tied axis's weight 0). The roll loop (4.9 rad/s) carries it to the tied
+axis with a right-half-plane zero at sqrt(W z_g / J_x): slower loops (the heading) pass through it.
+A pair with two diagonal free fins (K free, M and N tied) has nothing to steer with (the roll
+angle moves K only) and is left as it is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from xauv_mj.control.allocation import fin_moment_matrix
+from xauv_mj.control.lateral import ROLL_STIFFNESS
+from xauv_mj.errors import N_FINS, check_stuck_fins
+from xauv_mj.vehicle.params import VehicleParams
+
+AXES = ("K", "M", "N")
+# The allocator's (w_K, w_M, w_N) with the tied axis's weight set to 0: roll first, as inverted
+# (control/inverted_flight.py's INVERTED_AXIS_WEIGHTS).
+BASE_WEIGHTS = (20.0, 1.0, 2.0)
+# The share of the free fins' margin the offset may take; the rest is the roll loop's. Measured
+# (fins 1:+15 2:-15 deg, 100 s, heading loop 0.5 rad/s): 0.5 tracks within 1.4 cm, the whole
+# margin (1.0) falls back upright (README.md, "6-DOF trim map").
+OFFSET_SHARE = 0.5
+
+
+def tie(stuck_fins: Mapping[int, float], B: np.ndarray | None = None) -> tuple[int, float] | None:
+    """(index of the axis tied to roll, c = Y / K along the tie) of two free fins, or None where
+    roll is not tied (fewer or more than two free fins, or two diagonal ones: K free).
+
+    The free fins' columns B_f (3 x 2) span a plane; where the K row and the Y row of B_f are
+    parallel, Y = c K for every fin command and the third axis is met directly."""
+    B = fin_moment_matrix() if B is None else np.asarray(B, dtype=float)
+    free = [i for i in range(N_FINS) if i + 1 not in stuck_fins]
+    if len(free) != 2:
+        return None
+    Bf = B[:, free]
+    K = Bf[0]
+    for y in (2, 1):  # the yaw tied to roll (free 1, 2 or 3, 4), then the pitch (free 1, 4 or 2, 3)
+        if abs(np.linalg.det(Bf[[0, y], :])) <= 1e-9 * np.abs(Bf).max() ** 2 and K @ K > 0.0:
+            return y, float(Bf[y] @ K / (K @ K))
+    return None
+
+
+class RollSteering:
+    """The roll reference of a vehicle flying inverted on two free fins (virtual upright frame).
+
+    Parameters
+    ----------
+    stuck_fins : the virtual frame's stuck set {fin: rad} (two fins).
+    speed : the path speed (m/s) that scales the fins' moments.
+    fin_max : the fin limit (rad), default ``VehicleParams().fin_max``.
+    stiffness : W z_g (N m/rad), the hydrostatic roll moment per radian (destabilising here).
+    """
+
+    def __init__(
+        self,
+        stuck_fins: Mapping[int, float],
+        speed: float,
+        fin_max: float | None = None,
+        stiffness: float = ROLL_STIFFNESS,
+    ):
+        self.fin_max = VehicleParams().fin_max if fin_max is None else float(fin_max)
+        self.stuck = check_stuck_fins(stuck_fins, self.fin_max)
+        self.B = fin_moment_matrix()
+        found = tie(self.stuck, self.B)
+        if found is None:
+            raise ValueError(f"stuck fins {dict(stuck_fins)!r} leave roll untied: nothing to steer")
+        self.axis, self.c = found
+        self.speed, self.stiffness = float(speed), float(stiffness)
+        self.free = [i for i in range(N_FINS) if i + 1 not in self.stuck]
+        self.offset = 0.0  # rad, the last roll reference offset
+
+    @property
+    def axis_name(self) -> str:
+        """'N' (the yaw is steered) or 'M' (the pitch is)."""
+        return AXES[self.axis]
+
+    def weights(self) -> tuple[float, float, float]:
+        """The allocator's (w_K, w_M, w_N): BASE_WEIGHTS with the tied axis's 0."""
+        w = list(BASE_WEIGHTS)
+        w[self.axis] = 0.0
+        return tuple(w)
+
+    def max_offset(self, trim_fins) -> float:
+        """The largest roll offset (rad) the free fins hold about ``trim_fins``: OFFSET_SHARE of
+        their margin to the limit times their roll moment, against W z_g."""
+        free = np.asarray(trim_fins, dtype=float)[self.free]
+        margin = max(self.fin_max - float(np.abs(free).max()), 0.0)
+        roll_moment = self.speed**2 * float(np.abs(self.B[0, self.free]).sum()) * margin
+        return OFFSET_SHARE * roll_moment / self.stiffness
+
+    def offset_for(self, demand: float, trim_fins) -> float:
+        """The roll reference offset (rad) from the trim's that gives the tied axis ``demand``
+        (N m) in steady state: -(Y_d - Y_trim) / (c W z_g), clipped to :meth:`max_offset`."""
+        Y_trim = self.speed**2 * float(self.B[self.axis] @ np.asarray(trim_fins, dtype=float))
+        limit = self.max_offset(trim_fins)
+        self.offset = float(np.clip(-(demand - Y_trim) / (self.c * self.stiffness), -limit, limit))
+        return self.offset
