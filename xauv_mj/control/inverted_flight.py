@@ -176,7 +176,9 @@ class InvertedFlightPolicy:
             self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
-        self.steering = self.path_trims = None  # two free fins: the roll angle steers the third axis (roll_steering)
+        self.steering = self.path_trims = (
+            None  # two free fins: the roll angle steers the third axis (roll_steering)
+        )
         if roll_steering and self.level_references.fins is not None and tie(dict(virtual)) is not None:
             self.steering = RollSteering(dict(virtual), speed)
             self.path_trims = PathTrims(stuck, speed, trajectory)
@@ -228,8 +230,7 @@ class InvertedFlightPolicy:
         trim's, case 7's mean error is 4.1 mm, not 2.2). With two free fins: the trim at the
         reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`), and the roll
         reference adds :class:`~xauv_mj.control.roll_steering.RollSteering`'s offset for the last
-        step's demand on the tied axis (the hold's N_d or the pitch law's tau_qd; none at the
-        first step)."""
+        step's yaw demand N_d (none at the first step)."""
         hold, allocator = self.inner.lateral_hold, self.inner.allocator3
         if self.steering is None:
             w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
@@ -239,10 +240,11 @@ class InvertedFlightPolicy:
             return
         refs = self.path_trims.at(t)
         allocator.trim_fins = np.array(refs.fins)
-        demand = hold.N_d if self.steering.axis_name == "N" else self.inner.controller.state.tau_qd
-        offset = 0.0 if first else self.steering.offset_for(demand, allocator.trim_fins)
-        self.steering.offset = offset
-        hold.set_references(refs.roll + offset, refs.heading)
+        if first:
+            self.steering.reset(t)
+        else:
+            self.steering.offset_for(t, hold.N_d, allocator.trim_fins)
+        hold.set_references(refs.roll + self.steering.offset, refs.heading)
 
     def diagnostics(self) -> dict:
         """The inner policy's signals (virtual frame), and the roll steering's offset (rad)."""

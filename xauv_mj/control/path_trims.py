@@ -36,7 +36,9 @@ class PathTrims:
     """The virtual frame's inverted-trim references of ``stuck_fins`` {fin: rad} (real frame) at
     ``speed`` (m/s), interpolated on the path angle of ``trajectory``."""
 
-    def __init__(self, stuck_fins: Mapping[int, float], speed: float, trajectory, solver: TrimSolver | None = None):
+    def __init__(
+        self, stuck_fins: Mapping[int, float], speed: float, trajectory, solver: TrimSolver | None = None
+    ):
         solver = TrimSolver() if solver is None else solver
         self.trajectory = trajectory
         top = max(abs(path_angle(trajectory, t)) for t in np.arange(0.0, HORIZON + 1e-9, 1.0))
@@ -55,4 +57,6 @@ class PathTrims:
         """The interpolated references at time t (s)."""
         gamma = path_angle(self.trajectory, t)
         roll, heading, *fins = (float(np.interp(gamma, self.angles, col)) for col in self.table.T)
-        return TrimReferences(roll, heading, True, f"inverted trim at path angle {math.degrees(gamma):+.2f} deg", tuple(fins))
+        return TrimReferences(
+            roll, heading, True, f"inverted trim at path angle {math.degrees(gamma):+.2f} deg", tuple(fins)
+        )

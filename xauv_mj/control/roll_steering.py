@@ -12,19 +12,23 @@ Measured (README.md, "6-DOF trim map"): fins 1:+15 2:-15 deg, the yaw demand gro
 
 The roll angle is the third actuator. In the virtual upright frame of
 :mod:`xauv_mj.vehicle.inverted_frame` the hydrostatic roll moment is +W z_g phi (destabilising), so
-a roll held at phi needs the fins' K = -W z_g phi in steady state, and with the tie the tied axis
-Y gets c K = -c W z_g phi (c = Y / K along the tie, +-b / a = +-5.2): 31 N m/rad, 0.54 N m per deg.
-:class:`RollSteering` turns the demand on the tied axis (the hold's yaw demand, or the paper's pitch
-demand tau_qd) into a roll reference offset from the trim's, phi_r = phi_trim - (Y_d - Y_trim) /
-(c W z_g), clipped to what the free fins' margin holds, and asks the allocator only for the two
-axes the fins can give (the tied axis's weight 0). The roll loop (4.9 rad/s) carries it to the tied
-axis with a right-half-plane zero at sqrt(W z_g / J_x): slower loops (the heading) pass through it.
-A pair with two diagonal free fins (K free, M and N tied) has nothing to steer with (the roll
-angle moves K only) and is left as it is.
+a roll held at phi needs the fins' K = -W z_g phi in steady state, and with the yaw tied the fins
+give N = c K = -c W z_g phi (c = N / K along the tie, +-b / a = +-5.2): 31 N m/rad, 0.54 N m per
+deg. :class:`RollSteering` turns the hold's yaw demand N_d into a roll reference offset from the
+trim's, phi_r = phi_trim - (N_d - N_trim) / (c W z_g), clipped to a share of what the free fins'
+margin holds, and the allocator is asked only for roll and pitch (w_N = 0). The roll loop
+(4.9 rad/s) carries it to the yaw with a right-half-plane zero at sqrt(W z_g / J_x): the heading
+loop runs a decade slower (control/inverted_flight.py, STEERED_LATERAL_GAINS).
+
+Not steered: with the pitch tied to the roll (free 1, 4 or 2, 3) the same offset driven by the
+paper's pitch demand tau_qd was measured to fall back upright within 1.4-4.3 s (fins 1:+15 4:-15
+and 2:-15 3:+15 deg, filtered or not): the pitch law is too fast to pass through the roll loop. Two
+diagonal free fins (K free, M and N tied) leave nothing for the roll angle to steer.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -42,11 +46,18 @@ BASE_WEIGHTS = (20.0, 1.0, 2.0)
 # (fins 1:+15 2:-15 deg, 100 s, heading loop 0.5 rad/s): 0.5 tracks within 1.4 cm, the whole
 # margin (1.0) falls back upright (README.md, "6-DOF trim map").
 OFFSET_SHARE = 0.5
+# s, the low-pass on the offset, by the sign of the tie c. Measured (100 s, mean error over
+# 50-100 s): fins 3:+15 4:-15 deg (c < 0) unfiltered settle into a 2 s roll-yaw limit cycle at
+# the offset's clip and fall back after 13 s, with 0.5 / 1 s after 4 / 14 s, with 2 s they track
+# within 2.2 cm; fins 1:+15 2:-15 deg (c > 0) track within 1.4 cm unfiltered and fall back with
+# 0.5 / 1.5 / 2 s (after 10-16 s). The plant's roll-yaw coupling is not mirror-symmetric in c.
+FILTER_TIME = {1.0: 0.0, -1.0: 2.0}
 
 
 def tie(stuck_fins: Mapping[int, float], B: np.ndarray | None = None) -> tuple[int, float] | None:
-    """(index of the axis tied to roll, c = Y / K along the tie) of two free fins, or None where
-    roll is not tied (fewer or more than two free fins, or two diagonal ones: K free).
+    """(index of the axis tied to roll, c = Y / K along the tie) of two free fins with the yaw tied
+    to the roll (free 1, 2 or 3, 4), or None (fewer or more than two free fins; K free; the pitch
+    tied to the roll, free 1, 4 or 2, 3, which the steering does not hold: see the module).
 
     The free fins' columns B_f (3 x 2) span a plane; where the K row and the Y row of B_f are
     parallel, Y = c K for every fin command and the third axis is met directly."""
@@ -56,9 +67,9 @@ def tie(stuck_fins: Mapping[int, float], B: np.ndarray | None = None) -> tuple[i
         return None
     Bf = B[:, free]
     K = Bf[0]
-    for y in (2, 1):  # the yaw tied to roll (free 1, 2 or 3, 4), then the pitch (free 1, 4 or 2, 3)
-        if abs(np.linalg.det(Bf[[0, y], :])) <= 1e-9 * np.abs(Bf).max() ** 2 and K @ K > 0.0:
-            return y, float(Bf[y] @ K / (K @ K))
+    y = AXES.index("N")
+    if abs(np.linalg.det(Bf[[0, y], :])) <= 1e-9 * np.abs(Bf).max() ** 2 and K @ K > 0.0:
+        return y, float(Bf[y] @ K / (K @ K))
     return None
 
 
@@ -89,12 +100,7 @@ class RollSteering:
         self.axis, self.c = found
         self.speed, self.stiffness = float(speed), float(stiffness)
         self.free = [i for i in range(N_FINS) if i + 1 not in self.stuck]
-        self.offset = 0.0  # rad, the last roll reference offset
-
-    @property
-    def axis_name(self) -> str:
-        """'N' (the yaw is steered) or 'M' (the pitch is)."""
-        return AXES[self.axis]
+        self.reset(0.0)
 
     def weights(self) -> tuple[float, float, float]:
         """The allocator's (w_K, w_M, w_N): BASE_WEIGHTS with the tied axis's 0."""
@@ -110,10 +116,20 @@ class RollSteering:
         roll_moment = self.speed**2 * float(np.abs(self.B[0, self.free]).sum()) * margin
         return OFFSET_SHARE * roll_moment / self.stiffness
 
-    def offset_for(self, demand: float, trim_fins) -> float:
-        """The roll reference offset (rad) from the trim's that gives the tied axis ``demand``
-        (N m) in steady state: -(Y_d - Y_trim) / (c W z_g), clipped to :meth:`max_offset`."""
+    def reset(self, t: float) -> None:
+        """Start at time t (s) with no offset."""
+        self.offset, self._filtered, self._t = 0.0, 0.0, float(t)
+
+    def offset_for(self, t: float, demand: float, trim_fins) -> float:
+        """The roll reference offset (rad) from the trim's at time t (s) that gives the tied axis
+        ``demand`` (N m) in steady state: -(Y_d - Y_trim) / (c W z_g), low-passed over
+        FILTER_TIME, clipped to :meth:`max_offset`."""
         Y_trim = self.speed**2 * float(self.B[self.axis] @ np.asarray(trim_fins, dtype=float))
+        target = -(demand - Y_trim) / (self.c * self.stiffness)
+        h, self._t = max(t - self._t, 0.0), float(t)
+        tau = FILTER_TIME[math.copysign(1.0, self.c)]
+        a = h / (tau + h) if tau > 0.0 else 1.0
+        self._filtered += a * (target - self._filtered)
         limit = self.max_offset(trim_fins)
-        self.offset = float(np.clip(-(demand - Y_trim) / (self.c * self.stiffness), -limit, limit))
+        self.offset = float(np.clip(self._filtered, -limit, limit))
         return self.offset
