@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, design_gains
-from xauv_mj.control.path_trims import PathTrims
+from xauv_mj.control.path_trims import PathTrims, path_angle
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.roll_steering import RollSteering, tie
+from xauv_mj.control.roll_steering import RollSteering, steerable
 from xauv_mj.control.trajectory import Entry, Sinusoid, path_speed
 from xauv_mj.control.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
@@ -71,8 +71,7 @@ REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the l
 
 def launch_path_angle(trajectory) -> float:
     """The descent angle (rad) of ``trajectory`` at t = 0, where the vehicle is launched."""
-    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
-    return math.atan2(z_dot, x_dot)
+    return path_angle(trajectory, 0.0)
 
 
 def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
@@ -179,7 +178,7 @@ class InvertedFlightPolicy:
         self.steering = self.path_trims = (
             None  # two free fins: the roll angle steers the third axis (roll_steering)
         )
-        if roll_steering and self.level_references.fins is not None and tie(dict(virtual)) is not None:
+        if roll_steering and self.level_references.fins is not None and steerable(stuck):
             self.steering = RollSteering(dict(virtual), speed)
             self.path_trims = PathTrims(stuck, speed, trajectory)
             if axis_weights is INVERTED_AXIS_WEIGHTS:

@@ -54,23 +54,32 @@ OFFSET_SHARE = 0.5
 FILTER_TIME = {1.0: 0.0, -1.0: 2.0}
 
 
-def tie(stuck_fins: Mapping[int, float], B: np.ndarray | None = None) -> tuple[int, float] | None:
-    """(index of the axis tied to roll, c = Y / K along the tie) of two free fins with the yaw tied
-    to the roll (free 1, 2 or 3, 4), or None (fewer or more than two free fins; K free; the pitch
-    tied to the roll, free 1, 4 or 2, 3, which the steering does not hold: see the module).
+def tie(stuck_fins: Mapping[int, float], B: np.ndarray | None = None) -> tuple[str, float] | None:
+    """(the axis tied to roll, "N" or "M", and c = Y / K along the tie) of two free fins, or None
+    (fewer or more than two free fins, or two diagonal ones: K free, M and N tied).
 
     The free fins' columns B_f (3 x 2) span a plane; where the K row and the Y row of B_f are
-    parallel, Y = c K for every fin command and the third axis is met directly."""
+    parallel, Y = c K for every fin command and the third axis is met directly. The same holds in
+    the real and the virtual frame (:func:`~xauv_mj.vehicle.inverted_frame.stuck_fins` maps
+    adjacent fins to adjacent fins)."""
     B = fin_moment_matrix() if B is None else np.asarray(B, dtype=float)
     free = [i for i in range(N_FINS) if i + 1 not in stuck_fins]
     if len(free) != 2:
         return None
     Bf = B[:, free]
     K = Bf[0]
-    y = AXES.index("N")
-    if abs(np.linalg.det(Bf[[0, y], :])) <= 1e-9 * np.abs(Bf).max() ** 2 and K @ K > 0.0:
-        return y, float(Bf[y] @ K / (K @ K))
+    for name in ("N", "M"):
+        y = AXES.index(name)
+        if abs(np.linalg.det(Bf[[0, y], :])) <= 1e-9 * np.abs(Bf).max() ** 2 and K @ K > 0.0:
+            return name, float(Bf[y] @ K / (K @ K))
     return None
+
+
+def steerable(stuck_fins: Mapping[int, float]) -> bool:
+    """Whether :class:`RollSteering` flies ``stuck_fins`` {fin: rad or deg} inverted: two stuck
+    fins that leave the yaw tied to the roll (fins 1, 2 or 3, 4 stuck)."""
+    found = tie(stuck_fins)
+    return found is not None and found[0] == "N"
 
 
 class RollSteering:
@@ -95,9 +104,11 @@ class RollSteering:
         self.stuck = check_stuck_fins(stuck_fins, self.fin_max)
         self.B = fin_moment_matrix()
         found = tie(self.stuck, self.B)
-        if found is None:
-            raise ValueError(f"stuck fins {dict(stuck_fins)!r} leave roll untied: nothing to steer")
-        self.axis, self.c = found
+        if found is None or found[0] != "N":
+            raise ValueError(
+                f"stuck fins {dict(stuck_fins)!r} do not tie the yaw to the roll: nothing to steer"
+            )
+        self.axis, self.c = AXES.index("N"), found[1]
         self.speed, self.stiffness = float(speed), float(stiffness)
         self.free = [i for i in range(N_FINS) if i + 1 not in self.stuck]
         self.reset(0.0)

@@ -30,6 +30,7 @@ import numpy as np
 
 from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
 from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.roll_steering import steerable
 from xauv_mj.control.speed_bursts import speed_burst_policy
 from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.experiments import runner
@@ -162,9 +163,17 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     # A single fin whose map trim is inverted is launched rolled over onto it and flown inverted
     # (18 of the 21 such singles hold it, README.md); every other set launches upright (_launch).
     singles = [r for r in at_paper if len(r["stuck"]) == 1]
-    # Pairs fly upright: one whose only trim is inverted is a miss without a run (none of the 16
-    # inverted pairs tried held inverted, README.md), which spares the reproduction 18 runs.
-    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"] and r.get("branch") != "inverted"]
+    # Pairs fly upright where they have an upright trim; one whose only trim is inverted is flown
+    # inverted where the roll steering holds it (fins 1, 2 or 3, 4 stuck) and the trim holds along
+    # the whole sinusoid (flyable_inverted_pair); the others are misses without a run, each
+    # explained in the report (pitch tied to the roll, or no trim on the path).
+    pairs = [
+        r
+        for r in at_paper
+        if len(r["stuck"]) == 2
+        and r["feasible"]
+        and (r.get("branch") != "inverted" or flyable_inverted_pair(r))
+    ]
     specs = [
         {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
     ]
@@ -196,12 +205,18 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     return specs
 
 
+def flyable_inverted_pair(row: dict) -> bool:
+    """Whether a pair's map row (inverted branch) is flown inverted: the roll steering holds its
+    two free fins (:func:`~xauv_mj.control.roll_steering.steerable`) and it has a trim at every
+    phase of the sinusoid, the launch's included (8 of the 18 at 1 m/s, README.md)."""
+    stuck = {int(k): v for k, v in row["stuck"].items()}
+    return row.get("branch") == "inverted" and row.get("sinusoid_feasible", False) and steerable(stuck)
+
+
 def _launch(row: dict) -> dict:
-    """The spec's launch: rolled over where a single fin's map trim is the inverted one. Pairs
-    launch upright: of the 18 whose map trim is inverted at 1 m/s, 2 have no inverted trim at
-    the path's launch angle and the other 16 fall back upright within 2.5-12 s (README.md)."""
-    single = len(row["stuck"]) == 1
-    return {"inverted": True} if single and row.get("branch") == "inverted" else {}
+    """The spec's launch: rolled over where the map trim is the inverted one (singles, and the
+    pairs of :func:`flyable_inverted_pair`), else upright."""
+    return {"inverted": True} if row.get("branch") == "inverted" else {}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:

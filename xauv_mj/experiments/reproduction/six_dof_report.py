@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from xauv_mj.control.roll_steering import tie
 from xauv_mj.experiments.reproduction.figures import _save
 from xauv_mj.experiments.reproduction.six_dof import GRID_TIME_LIMIT, six_dof_results
 from xauv_mj.experiments.trim_map import PAIR_ANGLES, PAIRS, PAPER_SPEED
@@ -186,11 +187,8 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
         f"of {len(with_trim) + len(unflown)} meet {limit}; of the {len(on_path)} flown with a trim at every "
         f"phase of the sinusoid, {sum(met(r) for r, _ in on_path)} meet it."
     ]
-    if unflown:
-        out.append(
-            f"  - {len(unflown)} misses not flown: their only trim is the inverted one, and pairs fly upright "
-            "(none of the 16 inverted pairs tried held inverted, README.md)"
-        )
+    for m in unflown:
+        out.append(f"  - miss, not flown: {_stuck_text(m['stuck'])} deg: {_unflown_reason(m)}")
     for r, m in misses:
         out.append(
             f"  - miss: {_stuck_text(r['stuck'])} deg: {r['mean'] * 100:.1f} cm mean, "
@@ -198,6 +196,20 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
             f"{m['margin']:.1f} deg of fin margin, {_path_text(m)}"
         )
     return out
+
+
+def _unflown_reason(m: Mapping) -> str:
+    """Why a set with an inverted-only trim is not flown, as a clause with its number."""
+    if not m.get("sinusoid_feasible", False):
+        return f"its only trim is inverted, {_path_text(m)}"
+    found = tie({int(k): v for k, v in m["stuck"].items()})
+    if found is None:
+        return "inverted only, two diagonal free fins: the roll angle moves K only, M and N stay tied"
+    return (
+        f"inverted only ({m['margin']:.1f} deg of margin), and the two free fins tie the roll to the "
+        f"pitch (M = {found[1]:+.2f} K): steered through the roll angle it fell back upright within "
+        "1.4-4.3 s, unsteered within 4.2-8.6 s (README.md)"
+    )
 
 
 def _path_text(m: Mapping) -> str:
@@ -242,8 +254,9 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "launched upright; for the rows marked inverted, of the inverted-flight policy "
         "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
         "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
-        "is the inverted one, and cases 5-7 (pairs launch upright: none of the 16 inverted pairs tried "
-        "held inverted, README.md).",
+        "is the inverted one, cases 5-7, and the pairs whose two free fins tie the yaw to the roll "
+        "(fins 1, 2 or 3, 4 stuck), flown with the roll angle steering the yaw "
+        "(`xauv_mj/control/roll_steering.py`).",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
