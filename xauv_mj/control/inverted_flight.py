@@ -40,7 +40,7 @@ from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, 
 from xauv_mj.control.path_trims import PathTrims, path_angle
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.roll_steering import RollSteering, steerable
-from xauv_mj.control.trajectory import Entry, Sinusoid, path_speed
+from xauv_mj.control.trajectory import Entry, LevelEntry, Sinusoid, path_speed
 from xauv_mj.control.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
 from xauv_mj.vehicle.params import VehicleParams
@@ -67,6 +67,21 @@ ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inver
 # upright after 1.3 s); entered over 40 s it tracked to 2.4 mm.
 ENTRY_DURATION = 40.0
 REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the level one's over this
+# s, the level entry (LevelEntry, ``level_entry``): the path entered level from the start
+# depth, for the sets whose trim has little margin on the sinusoid's 5.7 deg descent at t = 0.
+# Measured (100 s, mean over 50-100 s): fin 1 at +5 deg (0.4 deg of launch margin, no inverted
+# trim beyond about 6.5 deg of descent) holds with 60 s (5.1 mm; the entry descends at most 5.7
+# deg), falls back after 21 s with 50 s (7.0 deg) and after 6 s on the smooth 40 s Entry (7.7 deg).
+LEVEL_ENTRY_DURATION = 60.0
+
+
+def entry_path(trajectory, z0: float, duration: float | None = ENTRY_DURATION, level: float | None = None):
+    """The controller's path: ``trajectory`` entered from depth ``z0`` (m) level over ``level``
+    (s, :class:`~xauv_mj.control.trajectory.LevelEntry`) where given, else smoothly from the path's
+    slope over ``duration`` (s, :class:`~xauv_mj.control.trajectory.Entry`), else the path itself."""
+    if level is not None:
+        return LevelEntry(trajectory, z0=z0, duration=level)
+    return trajectory if duration is None else Entry(trajectory, z0=z0, duration=duration)
 
 
 def launch_path_angle(trajectory) -> float:
@@ -134,7 +149,8 @@ class InvertedFlightPolicy:
     ----------
     controller, scenario, trajectory, params : as for ControllerPolicy (the real vehicle).
     entry_duration : the controller tracks ``trajectory`` entered from the start depth over this
-        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start).
+        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start, or
+        with ``level_entry``, the level entry).
     lateral_gains, axis_weights : the hold's gains and the allocator's weights
         (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
     trim_start : start where the vehicle is launched (:func:`inverted_launch`): the references
@@ -147,6 +163,15 @@ class InvertedFlightPolicy:
         falls back upright after 2.8 s; with the level trim's roll reference (0.5 deg off the
         launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
         previous round's policy.
+    roll_steering : with two stuck fins that tie the yaw to the roll (fins 1, 2 or 3, 4), steer
+        the yaw through the roll reference (:mod:`xauv_mj.control.roll_steering`), with the
+        heading loop of :data:`STEERED_LATERAL_GAINS`; True by default (pairs flew upright before).
+    path_schedule : the references and the allocator's centre from the trim at the reference's
+        path angle (:class:`~xauv_mj.control.path_trims.PathTrims`) instead of the launch-to-level
+        blend; None (default): on where the roll steers or the entry is level.
+    level_entry : enter the path level over this time (s, :func:`entry_path`, e.g.
+        :data:`LEVEL_ENTRY_DURATION`) instead of over ``entry_duration``; None (default): not.
+        Launch with :func:`inverted_launch` on the same path (level: the level trim).
     **kwargs : more ControllerPolicy keywords.
     """
 
@@ -162,12 +187,14 @@ class InvertedFlightPolicy:
         entry_duration: float | None = ENTRY_DURATION,
         trim_start: bool = True,
         roll_steering: bool = True,
+        path_schedule: bool | None = None,
+        level_entry: float | None = None,
         **kwargs,
     ):
         stuck = dict(scenario.stuck_fin_map)
         trajectory = Sinusoid() if trajectory is None else trajectory
-        if entry_duration is not None:  # the controller's path; the task measures against its own
-            trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
+        # the controller's path; the task measures against its own
+        trajectory = entry_path(trajectory, scenario.initial_state[1], entry_duration, level_entry)
         speed = path_speed(trajectory)
         self.level_references = inverted_references(stuck, speed)
         self.trim_references = self.level_references
@@ -175,16 +202,18 @@ class InvertedFlightPolicy:
             self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
-        self.steering = self.path_trims = (
-            None  # two free fins: the roll angle steers the third axis (roll_steering)
-        )
+        self.steering = self.path_trims = None
         if roll_steering and self.level_references.fins is not None and steerable(stuck):
+            # two free fins: the roll angle steers the yaw (roll_steering)
             self.steering = RollSteering(dict(virtual), speed)
-            self.path_trims = PathTrims(stuck, speed, trajectory)
             if axis_weights is INVERTED_AXIS_WEIGHTS:
                 axis_weights = self.steering.weights()
             if lateral_gains is INVERTED_LATERAL_GAINS:
                 lateral_gains = STEERED_LATERAL_GAINS
+        if path_schedule is None:
+            path_schedule = self.steering is not None or level_entry is not None
+        if path_schedule and self.level_references.fins is not None:
+            self.path_trims = PathTrims(stuck, speed, trajectory)
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
         u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
@@ -216,7 +245,7 @@ class InvertedFlightPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
-        if self._blend or self.steering is not None:
+        if self._blend or self.path_trims is not None:
             self._set_references(float(timestep.observation["time"]), timestep.first())
         action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
         return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
@@ -226,12 +255,12 @@ class InvertedFlightPolicy:
 
         Blended (``trim_start``): the launch trim's at 0, moving linearly to the level trim's over
         :data:`REFERENCE_BLEND` (the sinusoid's mean path is level; measured: held at the launch
-        trim's, case 7's mean error is 4.1 mm, not 2.2). With two free fins: the trim at the
-        reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`), and the roll
-        reference adds :class:`~xauv_mj.control.roll_steering.RollSteering`'s offset for the last
+        trim's, case 7's mean error is 4.1 mm, not 2.2). Scheduled (``path_schedule``, on with two
+        free fins): the trim at the reference's path angle
+        (:class:`~xauv_mj.control.path_trims.PathTrims`); with two free fins the roll reference adds :class:`~xauv_mj.control.roll_steering.RollSteering`'s offset for the last
         step's yaw demand N_d (none at the first step)."""
         hold, allocator = self.inner.lateral_hold, self.inner.allocator3
-        if self.steering is None:
+        if self.path_trims is None:
             w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
             a, b = self.trim_references, self.level_references
             hold.set_references(a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading))
@@ -239,11 +268,14 @@ class InvertedFlightPolicy:
             return
         refs = self.path_trims.at(t)
         allocator.trim_fins = np.array(refs.fins)
-        if first:
-            self.steering.reset(t)
-        else:
-            self.steering.offset_for(t, hold.N_d, allocator.trim_fins)
-        hold.set_references(refs.roll + self.steering.offset, refs.heading)
+        offset = 0.0
+        if self.steering is not None:
+            if first:
+                self.steering.reset(t)
+            else:
+                self.steering.offset_for(t, hold.N_d, allocator.trim_fins)
+            offset = self.steering.offset
+        hold.set_references(refs.roll + offset, refs.heading)
 
     def diagnostics(self) -> dict:
         """The inner policy's signals (virtual frame), and the roll steering's offset (rad)."""

@@ -166,14 +166,14 @@ class Entry(Trajectory):
 
     def __post_init__(self):
         if not isinstance(self.path, Trajectory):
-            raise ValueError(f"Entry.path must be a Trajectory, got {self.path!r}")
+            raise ValueError(f"{type(self).__name__}.path must be a Trajectory, got {self.path!r}")
         for name in ("z0", "duration"):
             value = getattr(self, name)
             if not (isinstance(value, numbers.Real) and math.isfinite(value)) or (
                 name == "duration" and value <= 0
             ):
                 raise ValueError(
-                    f"Entry.{name} must be a finite number{' > 0' * (name == 'duration')}, got {value!r}"
+                    f"{type(self).__name__}.{name} must be a finite number{' > 0' * (name == 'duration')}, got {value!r}"
                 )
 
     def derivatives(self, t):
@@ -181,6 +181,25 @@ class Entry(Trajectory):
         h, h1, h2 = _smoothstep(t, self.duration)
         offset = self.z0 - self.path.derivatives(0.0)[1]
         return (x, z + offset * (1.0 - h), xd, zd - offset * h1, xdd, zdd - offset * h2)
+
+
+@dataclasses.dataclass(frozen=True)
+class LevelEntry(Trajectory):
+    """A path entered level from depth z0: z = (1 - h) z0 + h z_path with the quintic smoothstep h
+    over ``duration`` (s), so the entry starts level at z0 whatever the path's slope there (the
+    path itself afterwards; x is the path's throughout)."""
+
+    path: Trajectory
+    z0: float = 7.0  # m, depth at t = 0
+    duration: float = 60.0  # s
+
+    __post_init__ = Entry.__post_init__
+
+    def derivatives(self, t):
+        x, z, xd, zd, xdd, zdd = self.path.derivatives(t)
+        h, h1, h2 = _smoothstep(t, self.duration)
+        gap = z - self.z0
+        return (x, self.z0 + h * gap, xd, h * zd + h1 * gap, xdd, h * zdd + 2.0 * h1 * zd + h2 * gap)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -28,7 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
+from xauv_mj.control.inverted_flight import (
+    LEVEL_ENTRY_DURATION,
+    InvertedFlightPolicy,
+    entry_path,
+    inverted_launch,
+)
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.roll_steering import steerable
 from xauv_mj.control.speed_bursts import speed_burst_policy
@@ -58,6 +63,11 @@ LONG_TIME_LIMIT = 600.0  # s
 # (stuck angle of fin 1 deg, horizon s). Case 7 over 600 s, whose 50-150 s window is the paper's
 # (cases 5 and 6 over 600 s, measured once: no growth between 50-150 s and 450-600 s, README.md).
 INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, CASE_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
+# deg: inverted sets whose least fin margin along the sinusoid (the map's, at its 5.7 deg descent at
+# t = 0) is below this are entered level (inverted_flight.LevelEntry). With the smooth entry the
+# three singles below it (fins 1:+5, 2:-10, 4:-10 deg: 0.8, 3.5, 4.6 deg) fell back upright within
+# 4-7 s and the least that held had 5.8 (case 5); entered level they track within 5.1 mm.
+LEVEL_ENTRY_MARGIN = 5.0
 
 
 def closed_loop(spec: dict) -> dict[str, float]:
@@ -71,9 +81,11 @@ def closed_loop(spec: dict) -> dict[str, float]:
         disturbance_case=int(spec.get("disturbance", 0)),
         time_limit=float(spec["time_limit"]),
     )
-    roll = 0.0
+    roll, level = 0.0, spec.get("level_entry")
     if spec.get("inverted"):  # launched rolled over at the inverted trim (inverted_flight)
-        scenario, roll = inverted_launch(scenario, spec["speed"])
+        z0 = scenario.initial_state[1]
+        path = None if level is None else entry_path(Sinusoid(speed=spec["speed"]), z0, level=level)
+        scenario, roll = inverted_launch(scenario, spec["speed"], trajectory=path)
     env = make_environment(
         scenario,
         mujoco_6dof.make_physics,
@@ -83,7 +95,7 @@ def closed_loop(spec: dict) -> dict[str, float]:
         initial_roll=roll,
     )
     if spec.get("inverted"):
-        policy = InvertedFlightPolicy.for_environment(env)
+        policy = InvertedFlightPolicy.for_environment(env, level_entry=level)
     elif spec.get("bursts"):
         policy = speed_burst_policy(env, *spec["bursts"])
     else:
@@ -107,6 +119,7 @@ def _spec_key(spec: dict) -> str:
     stuck = "_".join(f"f{k}{v:+g}" for k, v in sorted(spec["stuck"].items())) or "none"
     bursts = "".join(f"_b{v:g}" for v in spec.get("bursts", ()))
     inverted = "_inv" if spec.get("inverted") else ""
+    inverted += f"_level{spec['level_entry']:g}" if spec.get("level_entry") else ""
     return (
         f"six_dof_{stuck}_U{spec['speed']:g}_T{spec['time_limit']:g}_d{spec.get('disturbance', 0)}"
         f"{bursts}{inverted}"
@@ -215,8 +228,14 @@ def flyable_inverted_pair(row: dict) -> bool:
 
 def _launch(row: dict) -> dict:
     """The spec's launch: rolled over where the map trim is the inverted one (singles, and the
-    pairs of :func:`flyable_inverted_pair`), else upright."""
-    return {"inverted": True} if row.get("branch") == "inverted" else {}
+    pairs of :func:`flyable_inverted_pair`), else upright; entered level (LEVEL_ENTRY_DURATION)
+    where that trim's least margin along the sinusoid, at its 5.7 deg descent at t = 0, is below
+    LEVEL_ENTRY_MARGIN."""
+    if row.get("branch") != "inverted":
+        return {}
+    if row.get("sinusoid_margin", math.inf) < LEVEL_ENTRY_MARGIN:
+        return {"inverted": True, "level_entry": LEVEL_ENTRY_DURATION}
+    return {"inverted": True}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:
