@@ -5,7 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.trajectory import DepthChange, Entry, Parametric, Sinusoid, StraightLine, path_point
+from xauv_mj.control.trajectory import (
+    DepthChange,
+    Entry,
+    LevelEntry,
+    Parametric,
+    Sinusoid,
+    StraightLine,
+    path_point,
+)
 
 
 def _circle(R=20.0, w=0.05):
@@ -20,7 +28,14 @@ def _circle(R=20.0, w=0.05):
     )
 
 
-TRAJECTORIES = [Sinusoid(), StraightLine(gamma=0.2), DepthChange(), _circle(), Entry(Sinusoid(), 7.0, 40.0)]
+TRAJECTORIES = [
+    Sinusoid(),
+    StraightLine(gamma=0.2),
+    DepthChange(),
+    _circle(),
+    Entry(Sinusoid(), 7.0, 40.0),
+    LevelEntry(Sinusoid(), 7.0, 60.0),
+]
 
 
 def test_sinusoid_is_the_papers():
@@ -158,3 +173,18 @@ def test_entry_starts_at_its_depth_and_is_the_path_after_its_duration():
 def test_entry_names_bad_fields(kwargs, match):
     with pytest.raises(ValueError, match=match):
         Entry(**kwargs)
+
+
+def test_level_entry_starts_level_at_its_depth_and_is_the_path_after_its_duration():
+    """LevelEntry from 7 m onto the sinusoid over 60 s: 7 m and level at t = 0 (the sinusoid
+    descends at 0.1 m/s there), the path exactly from 60 s on; its steepest descent over the
+    entry, 5.48 deg (on a 0.05 s grid, to 0.01 deg), is below the sinusoid's own atan(0.1) = 5.71."""
+    path = Sinusoid()
+    entry = LevelEntry(path, z0=7.0, duration=60.0)
+    assert entry.reference(0.0) == (0.0, 7.0) and entry.derivatives(0.0)[3] == 0.0
+    for t in (60.0, 75.0, 150.0):
+        assert entry.derivatives(t) == path.derivatives(t)
+    steepest = max(math.atan2(entry.derivatives(t)[3], 1.0) for t in np.arange(0.0, 60.0, 0.05))
+    assert math.degrees(steepest) == pytest.approx(5.48, abs=0.01) and steepest < math.atan(0.1)
+    with pytest.raises(ValueError, match="LevelEntry.duration"):
+        LevelEntry(path, duration=-1.0)

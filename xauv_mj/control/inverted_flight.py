@@ -70,7 +70,7 @@ REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the l
 # s, the level entry (LevelEntry, ``level_entry``): the path entered level from the start
 # depth, for the sets whose trim has little margin on the sinusoid's 5.7 deg descent at t = 0.
 # Measured (100 s, mean over 50-100 s): fin 1 at +5 deg (0.4 deg of launch margin, no inverted
-# trim beyond about 6.5 deg of descent) holds with 60 s (5.1 mm; the entry descends at most 5.7
+# trim beyond about 6.5 deg of descent) holds with 60 s (5.1 mm; the entry descends at most 5.5
 # deg), falls back after 21 s with 50 s (7.0 deg) and after 6 s on the smooth 40 s Entry (7.7 deg).
 LEVEL_ENTRY_DURATION = 60.0
 
