@@ -23,7 +23,10 @@ speed (:func:`inverted_launch`, the task's ``initial_roll``), the ESOs start at 
 hold's references and integrals start at that trim (``trim_start``), and the controller enters
 the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 5, 6 and 7
 track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
-only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back.
+only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back on
+the smooth entry and hold entered level (``level_entry``, 4.9-5.1 mm). With two stuck fins that
+tie the yaw to the roll the roll angle steers the yaw (:mod:`xauv_mj.control.roll_steering`): the
+8 such inverted-only pairs track within 2.3 cm.
 """
 
 from __future__ import annotations
