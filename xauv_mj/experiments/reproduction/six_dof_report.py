@@ -208,7 +208,7 @@ def _unflown_reason(m: Mapping) -> str:
     return (
         f"inverted only ({m['margin']:.1f} deg of margin), and the two free fins tie the roll to the "
         f"pitch (M = {found[1]:+.2f} K): steered through the roll angle it fell back upright within "
-        "1.4-4.3 s, unsteered within 4.2-8.6 s (README.md)"
+        "1.4-4.3 s, unsteered within 4.2-8.6 s, the pitch first (README.md)"
     )
 
 
