@@ -60,7 +60,7 @@ def test_the_offset_is_the_steady_roll_that_gives_the_yaw_demand():
     limit = 0.5 * 2 * abs(B[0, 0]) * margin / ROLL_STIFFNESS
     assert steering.max_offset(trim) == pytest.approx(limit, rel=1e-12)
     assert steering.offset_for(0.04, N_trim - 10.0, trim) == pytest.approx(limit, rel=1e-12)
-    assert steering.weights() == (20.0, 1.0, 0.0)
+    assert steering.weights((20.0, 1.0, 2.0)) == (20.0, 1.0, 0.0)
 
 
 def test_path_trims_follow_the_path_angle():

@@ -206,13 +206,8 @@ class InvertedFlightPolicy:
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
         self.steering = self.path_trims = None
-        if roll_steering and self.level_references.fins is not None and steerable(stuck):
-            # two free fins: the roll angle steers the yaw (roll_steering)
-            self.steering = RollSteering(dict(virtual), speed)
-            if axis_weights is INVERTED_AXIS_WEIGHTS:
-                axis_weights = self.steering.weights()
-            if lateral_gains is INVERTED_LATERAL_GAINS:
-                lateral_gains = STEERED_LATERAL_GAINS
+        if roll_steering:
+            axis_weights, lateral_gains = self._steer_with_roll(stuck, speed, axis_weights, lateral_gains)
         if path_schedule is None:
             path_schedule = self.steering is not None or level_entry is not None
         if path_schedule and self.level_references.fins is not None:
@@ -237,6 +232,19 @@ class InvertedFlightPolicy:
         if trim_start and self.trim_references.fins is not None:
             K, _, N = speed**2 * (self.inner.allocator3.B @ np.array(self.trim_references.fins))
             self.inner.lateral_hold.set_initial_demands(K, N)
+
+    def _steer_with_roll(self, stuck, speed: float, axis_weights, lateral_gains):
+        """The roll steering where two stuck fins tie the yaw to the roll and a trim exists, and
+        the weights and gains it flies with (w_N 0, STEERED_LATERAL_GAINS) where the defaults are
+        asked for; else none, and the weights and gains as given."""
+        if self.level_references.fins is None or not steerable(stuck):
+            return axis_weights, lateral_gains
+        self.steering = RollSteering(inverted_frame.stuck_fins(stuck), speed)
+        if axis_weights is INVERTED_AXIS_WEIGHTS:
+            axis_weights = self.steering.weights(INVERTED_AXIS_WEIGHTS)
+        if lateral_gains is INVERTED_LATERAL_GAINS:
+            lateral_gains = STEERED_LATERAL_GAINS
+        return axis_weights, lateral_gains
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> InvertedFlightPolicy:

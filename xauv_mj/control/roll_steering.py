@@ -40,9 +40,6 @@ from xauv_mj.errors import N_FINS, check_stuck_fins
 from xauv_mj.vehicle.params import VehicleParams
 
 AXES = ("K", "M", "N")
-# The allocator's (w_K, w_M, w_N) with the tied axis's weight set to 0: roll first, as inverted
-# (control/inverted_flight.py's INVERTED_AXIS_WEIGHTS).
-BASE_WEIGHTS = (20.0, 1.0, 2.0)
 # The share of the free fins' margin the offset may take; the rest is the roll loop's. Measured
 # (fins 1:+15 2:-15 deg, 100 s, heading loop 0.5 rad/s): 0.5 tracks within 1.4 cm, the whole
 # margin (1.0) falls back upright (README.md, "6-DOF trim map").
@@ -51,7 +48,8 @@ OFFSET_SHARE = 0.5
 # 50-100 s): fins 3:+15 4:-15 deg (c < 0) unfiltered settle into a 2 s roll-yaw limit cycle at
 # the offset's clip and fall back after 13 s, with 0.5 / 1 s after 4 / 14 s, with 2 s they track
 # within 2.2 cm; fins 1:+15 2:-15 deg (c > 0) track within 1.4 cm unfiltered and fall back with
-# 0.5-3 s (after 8-16 s). The plant's roll-yaw coupling is not mirror-symmetric in c.
+# 0.5-3 s (after 8-16 s). So the plant's roll-yaw coupling is not mirror-symmetric in c; which
+# term breaks the symmetry was not diagnosed.
 FILTER_TIME = {1.0: 0.0, -1.0: 2.0}
 
 
@@ -114,9 +112,10 @@ class RollSteering:
         self.free = [i for i in range(N_FINS) if i + 1 not in self.stuck]
         self.reset(0.0)
 
-    def weights(self) -> tuple[float, float, float]:
-        """The allocator's (w_K, w_M, w_N): BASE_WEIGHTS with the tied axis's 0."""
-        w = list(BASE_WEIGHTS)
+    def weights(self, base) -> tuple[float, float, float]:
+        """The allocator's (w_K, w_M, w_N): ``base`` with the tied axis's weight 0 (the fins give
+        it only through the roll)."""
+        w = [float(v) for v in base]
         w[self.axis] = 0.0
         return tuple(w)
 
