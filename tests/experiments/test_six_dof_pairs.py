@@ -1,7 +1,7 @@
 """The reproduction's choice of inverted pairs to fly, and the reason it gives for the others."""
 
 from xauv_mj.experiments.reproduction.six_dof import LEVEL_ENTRY_DURATION, _launch, flyable_inverted_pair
-from xauv_mj.experiments.reproduction.six_dof_report import _unflown_reason
+from xauv_mj.experiments.reproduction.six_dof_report import _unflown_reason, pairs_errors_figure
 
 
 def _row(stuck, margin=11.7, sinusoid_margin=8.3, branch="inverted"):
@@ -36,3 +36,10 @@ def test_each_unflown_pair_is_named_with_its_reason():
     assert "need 2.2 deg beyond the limit" in path
     diagonal = _unflown_reason(_row({"1": 30.0, "3": 0.0}, 10.5, 5.0))
     assert "diagonal" in diagonal
+
+
+def test_the_pairs_errors_figure_draws_the_flown_pairs(tmp_path):
+    """The achieved-error heat map beside the pairs' map: a PNG at the path it returns."""
+    runs = [{"stuck": {"1": 15.0, "2": -15.0}, "speed": 1.0, "time_limit": 100.0, "mean": 0.014}]
+    path = pairs_errors_figure(tmp_path / "pairs_errors.png", runs)
+    assert path.endswith("pairs_errors.png") and (tmp_path / "pairs_errors.png").stat().st_size > 1000

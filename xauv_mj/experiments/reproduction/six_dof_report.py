@@ -80,29 +80,41 @@ def map_figure(path: pathlib.Path, rows: Sequence[Mapping], angles: Sequence[int
     return _save(fig, path)
 
 
-def pairs_figure(path: pathlib.Path, rows: Sequence[Mapping]) -> str:
-    """Fin margin of the two-fin trims at the paper's speed, one panel per pair."""
-    by = {_key(r["stuck"]): r for r in rows if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2}
+def _pairs_panels(by: Mapping[tuple, float], suptitle: str, cmap, norm, fmt):
+    """One heat map per pair of fins (rows: the first fin's angle, columns: the second's) of the
+    values ``by`` {stuck key: value}; blank where there is none."""
     fig, axes = plt.subplots(2, 3, figsize=(10, 6))
-    norm = matplotlib.colors.TwoSlopeNorm(vcenter=0.0, vmin=-30.0, vmax=30.0)
     for ax, (i, j) in zip(axes.ravel(), PAIRS):
         grid = np.full((len(PAIR_ANGLES), len(PAIR_ANGLES)), math.nan)
         for a, da in enumerate(PAIR_ANGLES):
             for b, db in enumerate(PAIR_ANGLES):
-                r = by.get(((i, float(da)), (j, float(db))))
-                grid[a, b] = _cell(r) if r is not None else math.nan
-        _heat(
-            ax,
-            grid,
-            PAIR_ANGLES,
-            PAIR_ANGLES,
-            f"fins {i} (rows) and {j} (columns)",
-            "RdYlGn",
-            norm,
-            "{:.0f}".format,
-        )
-    fig.suptitle(f"Two stuck fins at {PAPER_SPEED:g} m/s: trim fin margin (deg); blank: a moment binds")
-    return _save(fig, path)
+                grid[a, b] = by.get(((i, float(da)), (j, float(db))), math.nan)
+        _heat(ax, grid, PAIR_ANGLES, PAIR_ANGLES, f"fins {i} (rows) and {j} (columns)", cmap, norm, fmt)
+    fig.suptitle(suptitle)
+    return fig
+
+
+def pairs_figure(path: pathlib.Path, rows: Sequence[Mapping]) -> str:
+    """Fin margin of the two-fin trims at the paper's speed, one panel per pair."""
+    by = {_key(r["stuck"]): _cell(r) for r in rows if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2}
+    norm = matplotlib.colors.TwoSlopeNorm(vcenter=0.0, vmin=-30.0, vmax=30.0)
+    title = f"Two stuck fins at {PAPER_SPEED:g} m/s: trim fin margin (deg); blank: a moment binds"
+    return _save(_pairs_panels(by, title, "RdYlGn", norm, "{:.0f}".format), path)
+
+
+def pairs_errors_figure(path: pathlib.Path, runs: Sequence[Mapping]) -> str:
+    """Beside :func:`pairs_figure`, the achieved steady-state mean error of each flown pair."""
+    by = {
+        _key(r["stuck"]): r["mean"]
+        for r in runs
+        if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2 and r["time_limit"] <= GRID_TIME_LIMIT
+    }
+    norm = matplotlib.colors.LogNorm(vmin=1e-3, vmax=1e2)
+    title = (
+        f"Two stuck fins at {PAPER_SPEED:g} m/s: achieved mean error (m), t >= 50 s "
+        "(blank: not flown, the report says why)"
+    )
+    return _save(_pairs_panels(by, title, "viridis_r", norm, "{:.2g}".format), path)
 
 
 def errors_figure(path: pathlib.Path, rows, runs, angles) -> str:
@@ -353,5 +365,6 @@ def six_dof_section(
     ]
     if any(len(r["stuck"]) == 2 for r in results["map"]):
         figures.append(pairs_figure(fig_dir / "six_dof_trim_pairs.png", results["map"]))
+        figures.append(pairs_errors_figure(fig_dir / "six_dof_pairs_errors.png", results["runs"]))
     horizon = 60.0 if quick else GRID_TIME_LIMIT
     return section(results, baseline_errors(logs, horizon)), figures
