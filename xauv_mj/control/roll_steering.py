@@ -48,8 +48,9 @@ OFFSET_SHARE = 0.5
 # 50-100 s): fins 3:+15 4:-15 deg (c < 0) unfiltered settle into a 2 s roll-yaw limit cycle at
 # the offset's clip and fall back after 13 s, with 0.5 / 1 s after 4 / 14 s, with 2 s they track
 # within 2.2 cm; fins 1:+15 2:-15 deg (c > 0) track within 1.4 cm unfiltered and fall back with
-# 0.5-3 s (after 8-16 s). So the plant's roll-yaw coupling is not mirror-symmetric in c; which
-# term breaks the symmetry was not diagnosed.
+# 0.5-3 s (after 8-16 s). So the plant's roll-yaw coupling is not mirror-symmetric in c (a
+# candidate, not verified: phi' = p + r cos(phi) tan(theta) + ..., nose-down, gives the loop
+# roll -> K -> N = c K -> r -> roll the sign of c tan theta).
 FILTER_TIME = {1.0: 0.0, -1.0: 2.0}
 
 
