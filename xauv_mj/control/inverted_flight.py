@@ -266,10 +266,11 @@ class InvertedFlightPolicy:
 
         Blended (``trim_start``): the launch trim's at 0, moving linearly to the level trim's over
         :data:`REFERENCE_BLEND` (the sinusoid's mean path is level; measured: held at the launch
-        trim's, case 7's mean error is 4.1 mm, not 2.2). Scheduled (``path_schedule``, on with two
-        free fins): the trim at the reference's path angle
-        (:class:`~xauv_mj.control.path_trims.PathTrims`); with two free fins the roll reference adds :class:`~xauv_mj.control.roll_steering.RollSteering`'s offset for the last
-        step's yaw demand N_d (none at the first step)."""
+        trim's, case 7's mean error is 4.1 mm, not 2.2). Scheduled (``path_schedule``): the trim
+        at the reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`); with two
+        free fins the roll reference adds the
+        :class:`~xauv_mj.control.roll_steering.RollSteering` offset for the last step's yaw demand
+        N_d (none at the first step)."""
         hold, allocator = self.inner.lateral_hold, self.inner.allocator3
         if self.path_trims is None:
             w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
