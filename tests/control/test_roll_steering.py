@@ -67,10 +67,10 @@ def test_path_trims_follow_the_path_angle():
     """On a straight line one trim, the inverted trim of its angle; on the sinusoid, at t = 0 (the
     steepest descent, an end of the table) exactly the launch trim's roll and fins."""
     stuck = {1: 15 * DEG, 2: -15 * DEG}
-    line = PathTrims(stuck, 1.0, StraightLine(gamma=0.0))
+    line = PathTrims(lambda g: inverted_references(stuck, 1.0, path_angle=g), StraightLine(gamma=0.0))
     level = inverted_references(stuck, 1.0)
     assert line.at(5.0).roll == pytest.approx(level.roll, abs=1e-12)
-    path = PathTrims(stuck, 1.0, Sinusoid())
+    path = PathTrims(lambda g: inverted_references(stuck, 1.0, path_angle=g), Sinusoid())
     launch = inverted_references(stuck, 1.0, path_angle=path_angle(Sinusoid(), 0.0))
     assert path.at(0.0).roll == pytest.approx(launch.roll, abs=1e-9)
     np.testing.assert_allclose(path.at(0.0).fins, launch.fins, atol=1e-9)

@@ -211,7 +211,7 @@ class InvertedFlightPolicy:
         if path_schedule is None:
             path_schedule = self.steering is not None or level_entry is not None
         if path_schedule and self.level_references.fins is not None:
-            self.path_trims = PathTrims(stuck, speed, trajectory)
+            self.path_trims = PathTrims(lambda g: inverted_references(stuck, speed, path_angle=g), trajectory)
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
         u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
