@@ -23,7 +23,10 @@ speed (:func:`inverted_launch`, the task's ``initial_roll``), the ESOs start at 
 hold's references and integrals start at that trim (``trim_start``), and the controller enters
 the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 5, 6 and 7
 track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
-only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back.
+only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back on
+the smooth entry and hold entered level (``level_entry``, 4.9-5.1 mm). With two stuck fins that
+tie the yaw to the roll the roll angle steers the yaw (:mod:`xauv_mj.control.roll_steering`): the
+8 such inverted-only pairs track within 2.3 cm.
 """
 
 from __future__ import annotations
@@ -36,9 +39,11 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains
+from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, design_gains
+from xauv_mj.control.path_trims import PathTrims, path_angle
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.trajectory import Entry, Sinusoid, path_speed
+from xauv_mj.control.roll_steering import RollSteering, steerable
+from xauv_mj.control.trajectory import Entry, LevelEntry, Sinusoid, path_speed
 from xauv_mj.control.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
 from xauv_mj.vehicle.params import VehicleParams
@@ -50,6 +55,14 @@ INVERTED_LATERAL_GAINS = LateralGains(
     k_p=2.0 * 0.7 * _OMEGA_0 * ROLL_INERTIA,  # N m s/rad
 )
 INVERTED_AXIS_WEIGHTS = (20.0, 1.0, 2.0)  # (w_K, w_M, w_N): roll first, it is unstable
+# With two free fins the yaw moment comes through the roll loop (control/roll_steering.py): the
+# heading loop at 0.5 rad/s (lookahead 12 m) instead of 1, a decade below the roll loop's 4.9 rad/s
+# and its right-half-plane zero. Measured (fins 1:+15 2:-15 deg, 100 s): 0.5 rad/s tracks within
+# 1.4 cm; 1 rad/s falls back upright (README.md, "6-DOF trim map").
+_STEERED_YAW = design_gains(omega_psi=0.5)
+STEERED_LATERAL_GAINS = dataclasses.replace(
+    INVERTED_LATERAL_GAINS, **{k: _STEERED_YAW[k] for k in ("lateral_lookahead", "k_psi", "k_r", "k_ipsi")}
+)
 ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inverted
 # s: the controller enters the path from the start depth over this time (Entry), not in one
 # step: measured on case 7 launched at its trim 3 m above the path, the paper's path from the
@@ -57,12 +70,26 @@ ROLLED_OVER = math.pi / 2.0  # rad: a start rolled further than this flies inver
 # upright after 1.3 s); entered over 40 s it tracked to 2.4 mm.
 ENTRY_DURATION = 40.0
 REFERENCE_BLEND = 40.0  # s, the references move from the launch trim's to the level one's over this
+# s, the level entry (LevelEntry, ``level_entry``): the path entered level from the start
+# depth, for the sets whose trim has little margin on the sinusoid's 5.7 deg descent at t = 0.
+# Measured (100 s, mean over 50-100 s): fin 1 at +5 deg (0.4 deg of launch margin, no inverted
+# trim beyond about 6.5 deg of descent) holds with 60 s (5.1 mm; the entry descends at most 5.5
+# deg), falls back after 21 s with 50 s (7.0 deg) and after 6 s on the smooth 40 s Entry (7.7 deg).
+LEVEL_ENTRY_DURATION = 60.0
+
+
+def entry_path(trajectory, z0: float, duration: float | None = ENTRY_DURATION, level: float | None = None):
+    """The controller's path: ``trajectory`` entered from depth ``z0`` (m) level over ``level``
+    (s, :class:`~xauv_mj.control.trajectory.LevelEntry`) where given, else smoothly from the path's
+    slope over ``duration`` (s, :class:`~xauv_mj.control.trajectory.Entry`), else the path itself."""
+    if level is not None:
+        return LevelEntry(trajectory, z0=z0, duration=level)
+    return trajectory if duration is None else Entry(trajectory, z0=z0, duration=duration)
 
 
 def launch_path_angle(trajectory) -> float:
     """The descent angle (rad) of ``trajectory`` at t = 0, where the vehicle is launched."""
-    _, _, x_dot, z_dot, _, _ = trajectory.derivatives(0.0)
-    return math.atan2(z_dot, x_dot)
+    return path_angle(trajectory, 0.0)
 
 
 def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
@@ -125,7 +152,8 @@ class InvertedFlightPolicy:
     ----------
     controller, scenario, trajectory, params : as for ControllerPolicy (the real vehicle).
     entry_duration : the controller tracks ``trajectory`` entered from the start depth over this
-        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start).
+        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start, or
+        with ``level_entry``, the level entry).
     lateral_gains, axis_weights : the hold's gains and the allocator's weights
         (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
     trim_start : start where the vehicle is launched (:func:`inverted_launch`): the references
@@ -138,6 +166,15 @@ class InvertedFlightPolicy:
         falls back upright after 2.8 s; with the level trim's roll reference (0.5 deg off the
         launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
         previous round's policy.
+    roll_steering : with two stuck fins that tie the yaw to the roll (fins 1, 2 or 3, 4), steer
+        the yaw through the roll reference (:mod:`xauv_mj.control.roll_steering`), with the
+        heading loop of :data:`STEERED_LATERAL_GAINS`; True by default (pairs flew upright before).
+    path_schedule : the references and the allocator's centre from the trim at the reference's
+        path angle (:class:`~xauv_mj.control.path_trims.PathTrims`) instead of the launch-to-level
+        blend; None (default): on where the roll steers or the entry is level.
+    level_entry : enter the path level over this time (s, :func:`entry_path`, e.g.
+        :data:`LEVEL_ENTRY_DURATION`) instead of over ``entry_duration``; None (default): not.
+        Launch with :func:`inverted_launch` on the same path (level: the level trim).
     **kwargs : more ControllerPolicy keywords.
     """
 
@@ -152,12 +189,15 @@ class InvertedFlightPolicy:
         axis_weights: Any = INVERTED_AXIS_WEIGHTS,
         entry_duration: float | None = ENTRY_DURATION,
         trim_start: bool = True,
+        roll_steering: bool = True,
+        path_schedule: bool | None = None,
+        level_entry: float | None = None,
         **kwargs,
     ):
         stuck = dict(scenario.stuck_fin_map)
         trajectory = Sinusoid() if trajectory is None else trajectory
-        if entry_duration is not None:  # the controller's path; the task measures against its own
-            trajectory = Entry(trajectory, z0=scenario.initial_state[1], duration=entry_duration)
+        # the controller's path; the task measures against its own
+        trajectory = entry_path(trajectory, scenario.initial_state[1], entry_duration, level_entry)
         speed = path_speed(trajectory)
         self.level_references = inverted_references(stuck, speed)
         self.trim_references = self.level_references
@@ -165,6 +205,13 @@ class InvertedFlightPolicy:
             self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
         virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
+        self.steering = self.path_trims = None
+        if roll_steering:
+            axis_weights, lateral_gains = self._steer_with_roll(stuck, speed, axis_weights, lateral_gains)
+        if path_schedule is None:
+            path_schedule = self.steering is not None or level_entry is not None
+        if path_schedule and self.level_references.fins is not None:
+            self.path_trims = PathTrims(lambda g: inverted_references(stuck, speed, path_angle=g), trajectory)
         # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
         # its surge and heave, in the virtual frame, instead of at rest.
         u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
@@ -186,6 +233,19 @@ class InvertedFlightPolicy:
             K, _, N = speed**2 * (self.inner.allocator3.B @ np.array(self.trim_references.fins))
             self.inner.lateral_hold.set_initial_demands(K, N)
 
+    def _steer_with_roll(self, stuck, speed: float, axis_weights, lateral_gains):
+        """The roll steering where two stuck fins tie the yaw to the roll and a trim exists, and
+        the weights and gains it flies with (w_N 0, STEERED_LATERAL_GAINS) where the defaults are
+        asked for; else none, and the weights and gains as given."""
+        if self.level_references.fins is None or not steerable(stuck):
+            return axis_weights, lateral_gains
+        self.steering = RollSteering(inverted_frame.stuck_fins(stuck), speed)
+        if axis_weights is INVERTED_AXIS_WEIGHTS:
+            axis_weights = self.steering.weights(INVERTED_AXIS_WEIGHTS)
+        if lateral_gains is INVERTED_LATERAL_GAINS:
+            lateral_gains = STEERED_LATERAL_GAINS
+        return axis_weights, lateral_gains
+
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> InvertedFlightPolicy:
         """The policy matched to ``env``'s scenario and trajectory (a free task)."""
@@ -196,25 +256,45 @@ class InvertedFlightPolicy:
 
     def __call__(self, timestep) -> np.ndarray:
         """The real action ``[thrust, fin1..fin4]`` of the virtual policy's action."""
-        if self._blend:
-            self._blend_references(float(timestep.observation["time"]))
+        if self._blend or self.path_trims is not None:
+            self._set_references(float(timestep.observation["time"]), timestep.first())
         action = self.inner(timestep._replace(observation=virtual_observation(timestep.observation)))
         return np.concatenate([action[:1], inverted_frame.fins(action[1:])])
 
-    def _blend_references(self, t: float) -> None:
-        """The hold's references and the allocator's centre at time t (s): the launch trim's at 0,
-        moving linearly to the level trim's over :data:`REFERENCE_BLEND` (the sinusoid's mean path
-        is level; measured: held at the launch trim's, case 7's mean error is 4.1 mm, not 2.2)."""
-        w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
-        a, b = self.trim_references, self.level_references
-        self.inner.lateral_hold.set_references(
-            a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading)
-        )
-        self.inner.allocator3.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
+    def _set_references(self, t: float, first: bool) -> None:
+        """The hold's references and the allocator's centre at time t (s).
+
+        Blended (``trim_start``): the launch trim's at 0, moving linearly to the level trim's over
+        :data:`REFERENCE_BLEND` (the sinusoid's mean path is level; measured: held at the launch
+        trim's, case 7's mean error is 4.1 mm, not 2.2). Scheduled (``path_schedule``): the trim
+        at the reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`); with two
+        free fins the roll reference adds the
+        :class:`~xauv_mj.control.roll_steering.RollSteering` offset for the last step's yaw demand
+        N_d (none at the first step)."""
+        hold, allocator = self.inner.lateral_hold, self.inner.allocator3
+        if self.path_trims is None:
+            w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
+            a, b = self.trim_references, self.level_references
+            hold.set_references(a.roll + w * (b.roll - a.roll), a.heading + w * (b.heading - a.heading))
+            allocator.trim_fins = (1.0 - w) * np.array(a.fins) + w * np.array(b.fins)
+            return
+        refs = self.path_trims.at(t)
+        allocator.trim_fins = np.array(refs.fins)
+        offset = 0.0
+        if self.steering is not None:
+            if first:
+                self.steering.reset(t)
+            else:
+                self.steering.offset_for(t, hold.N_d, allocator.trim_fins)
+            offset = self.steering.offset
+        hold.set_references(refs.roll + offset, refs.heading)
 
     def diagnostics(self) -> dict:
-        """The inner policy's signals (virtual frame)."""
-        return self.inner.diagnostics()
+        """The inner policy's signals (virtual frame), and the roll steering's offset (rad)."""
+        d = self.inner.diagnostics()
+        if self.steering is not None:
+            d["roll_offset"] = self.steering.offset
+        return d
 
 
 def flight_policy(env, controller: str = "proposed", **kwargs):

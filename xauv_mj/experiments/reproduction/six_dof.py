@@ -28,8 +28,14 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
+from xauv_mj.control.inverted_flight import (
+    LEVEL_ENTRY_DURATION,
+    InvertedFlightPolicy,
+    entry_path,
+    inverted_launch,
+)
 from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.roll_steering import steerable
 from xauv_mj.control.speed_bursts import speed_burst_policy
 from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.experiments import runner
@@ -57,6 +63,11 @@ LONG_TIME_LIMIT = 600.0  # s
 # (stuck angle of fin 1 deg, horizon s). Case 7 over 600 s, whose 50-150 s window is the paper's
 # (cases 5 and 6 over 600 s, measured once: no growth between 50-150 s and 450-600 s, README.md).
 INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, CASE_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
+# deg: inverted sets whose least fin margin along the sinusoid (the map's, at its 5.7 deg descent at
+# t = 0) is below this are entered level (inverted_flight.LevelEntry). With the smooth entry the
+# three singles below it (fins 1:+5, 2:-10, 4:-10 deg: 0.8, 3.5, 4.6 deg) fell back upright within
+# 4-7 s and the least that held had 5.8 (case 5); entered level they track within 5.1 mm.
+LEVEL_ENTRY_MARGIN = 5.0
 
 
 def closed_loop(spec: dict) -> dict[str, float]:
@@ -70,9 +81,11 @@ def closed_loop(spec: dict) -> dict[str, float]:
         disturbance_case=int(spec.get("disturbance", 0)),
         time_limit=float(spec["time_limit"]),
     )
-    roll = 0.0
+    roll, level = 0.0, spec.get("level_entry")
     if spec.get("inverted"):  # launched rolled over at the inverted trim (inverted_flight)
-        scenario, roll = inverted_launch(scenario, spec["speed"])
+        z0 = scenario.initial_state[1]
+        path = None if level is None else entry_path(Sinusoid(speed=spec["speed"]), z0, level=level)
+        scenario, roll = inverted_launch(scenario, spec["speed"], trajectory=path)
     env = make_environment(
         scenario,
         mujoco_6dof.make_physics,
@@ -82,7 +95,7 @@ def closed_loop(spec: dict) -> dict[str, float]:
         initial_roll=roll,
     )
     if spec.get("inverted"):
-        policy = InvertedFlightPolicy.for_environment(env)
+        policy = InvertedFlightPolicy.for_environment(env, level_entry=level)
     elif spec.get("bursts"):
         policy = speed_burst_policy(env, *spec["bursts"])
     else:
@@ -106,6 +119,7 @@ def _spec_key(spec: dict) -> str:
     stuck = "_".join(f"f{k}{v:+g}" for k, v in sorted(spec["stuck"].items())) or "none"
     bursts = "".join(f"_b{v:g}" for v in spec.get("bursts", ()))
     inverted = "_inv" if spec.get("inverted") else ""
+    inverted += f"_level{spec['level_entry']:g}" if spec.get("level_entry") else ""
     return (
         f"six_dof_{stuck}_U{spec['speed']:g}_T{spec['time_limit']:g}_d{spec.get('disturbance', 0)}"
         f"{bursts}{inverted}"
@@ -162,9 +176,17 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     # A single fin whose map trim is inverted is launched rolled over onto it and flown inverted
     # (18 of the 21 such singles hold it, README.md); every other set launches upright (_launch).
     singles = [r for r in at_paper if len(r["stuck"]) == 1]
-    # Pairs fly upright: one whose only trim is inverted is a miss without a run (none of the 16
-    # inverted pairs tried held inverted, README.md), which spares the reproduction 18 runs.
-    pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"] and r.get("branch") != "inverted"]
+    # Pairs fly upright where they have an upright trim; one whose only trim is inverted is flown
+    # inverted where the roll steering holds it (fins 1, 2 or 3, 4 stuck) and the trim holds along
+    # the whole sinusoid (flyable_inverted_pair); the others are misses without a run, each
+    # explained in the report (pitch tied to the roll, or no trim on the path).
+    pairs = [
+        r
+        for r in at_paper
+        if len(r["stuck"]) == 2
+        and r["feasible"]
+        and (r.get("branch") != "inverted" or flyable_inverted_pair(r))
+    ]
     specs = [
         {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
     ]
@@ -196,12 +218,24 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     return specs
 
 
+def flyable_inverted_pair(row: dict) -> bool:
+    """Whether a pair's map row (inverted branch) is flown inverted: the roll steering holds its
+    two free fins (:func:`~xauv_mj.control.roll_steering.steerable`) and it has a trim at every
+    phase of the sinusoid, the launch's included (8 of the 18 at 1 m/s, README.md)."""
+    stuck = {int(k): v for k, v in row["stuck"].items()}
+    return row.get("branch") == "inverted" and row.get("sinusoid_feasible", False) and steerable(stuck)
+
+
 def _launch(row: dict) -> dict:
-    """The spec's launch: rolled over where a single fin's map trim is the inverted one. Pairs
-    launch upright: of the 18 whose map trim is inverted at 1 m/s, 2 have no inverted trim at
-    the path's launch angle and the other 16 fall back upright within 2.5-12 s (README.md)."""
-    single = len(row["stuck"]) == 1
-    return {"inverted": True} if single and row.get("branch") == "inverted" else {}
+    """The spec's launch: rolled over where the map trim is the inverted one (singles, and the
+    pairs of :func:`flyable_inverted_pair`), else upright; entered level (LEVEL_ENTRY_DURATION)
+    where that trim's least margin along the sinusoid, at its 5.7 deg descent at t = 0, is below
+    LEVEL_ENTRY_MARGIN."""
+    if row.get("branch") != "inverted":
+        return {}
+    if row.get("sinusoid_margin", math.inf) < LEVEL_ENTRY_MARGIN:
+        return {"inverted": True, "level_entry": LEVEL_ENTRY_DURATION}
+    return {"inverted": True}
 
 
 def _cached_closed_loop(args: tuple[str, dict]) -> dict:

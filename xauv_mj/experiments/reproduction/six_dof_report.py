@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from xauv_mj.control.roll_steering import tie
 from xauv_mj.experiments.reproduction.figures import _save
 from xauv_mj.experiments.reproduction.six_dof import GRID_TIME_LIMIT, six_dof_results
 from xauv_mj.experiments.trim_map import PAIR_ANGLES, PAIRS, PAPER_SPEED
@@ -79,29 +80,41 @@ def map_figure(path: pathlib.Path, rows: Sequence[Mapping], angles: Sequence[int
     return _save(fig, path)
 
 
-def pairs_figure(path: pathlib.Path, rows: Sequence[Mapping]) -> str:
-    """Fin margin of the two-fin trims at the paper's speed, one panel per pair."""
-    by = {_key(r["stuck"]): r for r in rows if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2}
+def _pairs_panels(by: Mapping[tuple, float], suptitle: str, cmap, norm, fmt):
+    """One heat map per pair of fins (rows: the first fin's angle, columns: the second's) of the
+    values ``by`` {stuck key: value}; blank where there is none."""
     fig, axes = plt.subplots(2, 3, figsize=(10, 6))
-    norm = matplotlib.colors.TwoSlopeNorm(vcenter=0.0, vmin=-30.0, vmax=30.0)
     for ax, (i, j) in zip(axes.ravel(), PAIRS):
         grid = np.full((len(PAIR_ANGLES), len(PAIR_ANGLES)), math.nan)
         for a, da in enumerate(PAIR_ANGLES):
             for b, db in enumerate(PAIR_ANGLES):
-                r = by.get(((i, float(da)), (j, float(db))))
-                grid[a, b] = _cell(r) if r is not None else math.nan
-        _heat(
-            ax,
-            grid,
-            PAIR_ANGLES,
-            PAIR_ANGLES,
-            f"fins {i} (rows) and {j} (columns)",
-            "RdYlGn",
-            norm,
-            "{:.0f}".format,
-        )
-    fig.suptitle(f"Two stuck fins at {PAPER_SPEED:g} m/s: trim fin margin (deg); blank: a moment binds")
-    return _save(fig, path)
+                grid[a, b] = by.get(((i, float(da)), (j, float(db))), math.nan)
+        _heat(ax, grid, PAIR_ANGLES, PAIR_ANGLES, f"fins {i} (rows) and {j} (columns)", cmap, norm, fmt)
+    fig.suptitle(suptitle)
+    return fig
+
+
+def pairs_figure(path: pathlib.Path, rows: Sequence[Mapping]) -> str:
+    """Fin margin of the two-fin trims at the paper's speed, one panel per pair."""
+    by = {_key(r["stuck"]): _cell(r) for r in rows if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2}
+    norm = matplotlib.colors.TwoSlopeNorm(vcenter=0.0, vmin=-30.0, vmax=30.0)
+    title = f"Two stuck fins at {PAPER_SPEED:g} m/s: trim fin margin (deg); blank: a moment binds"
+    return _save(_pairs_panels(by, title, "RdYlGn", norm, "{:.0f}".format), path)
+
+
+def pairs_errors_figure(path: pathlib.Path, runs: Sequence[Mapping]) -> str:
+    """Beside :func:`pairs_figure`, the achieved steady-state mean error of each flown pair."""
+    by = {
+        _key(r["stuck"]): r["mean"]
+        for r in runs
+        if r["speed"] == PAPER_SPEED and len(r["stuck"]) == 2 and r["time_limit"] <= GRID_TIME_LIMIT
+    }
+    norm = matplotlib.colors.LogNorm(vmin=1e-3, vmax=1e2)
+    title = (
+        f"Two stuck fins at {PAPER_SPEED:g} m/s: achieved mean error (m), t >= 50 s "
+        "(blank: not flown, the report says why)"
+    )
+    return _save(_pairs_panels(by, title, "viridis_r", norm, "{:.2g}".format), path)
 
 
 def errors_figure(path: pathlib.Path, rows, runs, angles) -> str:
@@ -186,11 +199,8 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
         f"of {len(with_trim) + len(unflown)} meet {limit}; of the {len(on_path)} flown with a trim at every "
         f"phase of the sinusoid, {sum(met(r) for r, _ in on_path)} meet it."
     ]
-    if unflown:
-        out.append(
-            f"  - {len(unflown)} misses not flown: their only trim is the inverted one, and pairs fly upright "
-            "(none of the 16 inverted pairs tried held inverted, README.md)"
-        )
+    for m in unflown:
+        out.append(f"  - miss, not flown: {_stuck_text(m['stuck'])} deg: {_unflown_reason(m)}")
     for r, m in misses:
         out.append(
             f"  - miss: {_stuck_text(r['stuck'])} deg: {r['mean'] * 100:.1f} cm mean, "
@@ -198,6 +208,20 @@ def _target_lines(rows, runs, n_fins: int, target: float, lateral: float | None)
             f"{m['margin']:.1f} deg of fin margin, {_path_text(m)}"
         )
     return out
+
+
+def _unflown_reason(m: Mapping) -> str:
+    """Why a set with an inverted-only trim is not flown, as a clause with its number."""
+    if not m.get("sinusoid_feasible", False):
+        return f"its only trim is inverted, {_path_text(m)}"
+    found = tie({int(k): v for k, v in m["stuck"].items()})
+    if found is None:
+        return "inverted only, two diagonal free fins: the roll angle moves K only, M and N stay tied"
+    return (
+        f"inverted only ({m['margin']:.1f} deg of margin), and the two free fins tie the roll to the "
+        f"pitch (M = {found[1]:+.2f} K): steered through the roll angle it fell back upright within "
+        "1.4-4.3 s, unsteered within 4.2-8.6 s, the pitch first (README.md)"
+    )
 
 
 def _path_text(m: Mapping) -> str:
@@ -242,8 +266,9 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "launched upright; for the rows marked inverted, of the inverted-flight policy "
         "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
         "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
-        "is the inverted one, and cases 5-7 (pairs launch upright: none of the 16 inverted pairs tried "
-        "held inverted, README.md).",
+        "is the inverted one, cases 5-7, and the pairs whose two free fins tie the yaw to the roll "
+        "(fins 1, 2 or 3, 4 stuck), flown with the roll angle steering the yaw "
+        "(`xauv_mj/control/roll_steering.py`).",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
@@ -340,5 +365,6 @@ def six_dof_section(
     ]
     if any(len(r["stuck"]) == 2 for r in results["map"]):
         figures.append(pairs_figure(fig_dir / "six_dof_trim_pairs.png", results["map"]))
+        figures.append(pairs_errors_figure(fig_dir / "six_dof_pairs_errors.png", results["runs"]))
     horizon = 60.0 if quick else GRID_TIME_LIMIT
     return section(results, baseline_errors(logs, horizon)), figures
