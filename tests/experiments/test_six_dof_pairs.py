@@ -17,10 +17,11 @@ def _row(stuck, margin=11.7, sinusoid_margin=8.3, branch="inverted"):
     }
 
 
-def test_the_yaw_tied_inverted_pairs_with_a_trim_on_the_path_are_flown():
-    assert flyable_inverted_pair(_row({"1": 15.0, "2": -15.0}))
+def test_the_tied_inverted_pairs_with_a_trim_on_the_path_are_flown():
+    assert flyable_inverted_pair(_row({"1": 15.0, "2": -15.0}))  # yaw tied: roll steering
     assert flyable_inverted_pair(_row({"3": 30.0, "4": -15.0}))
-    assert not flyable_inverted_pair(_row({"1": 15.0, "4": -15.0}))  # pitch tied to roll
+    assert flyable_inverted_pair(_row({"1": 15.0, "4": -15.0}))  # pitch tied: the LQG
+    assert flyable_inverted_pair(_row({"2": -30.0, "3": 15.0}))
     assert not flyable_inverted_pair(_row({"3": 0.0, "4": -30.0}, 0.7, -2.2))  # none on the descent
     assert not flyable_inverted_pair(_row({"1": 15.0, "2": -15.0}, branch="upright"))
     assert _launch(_row({"1": 15.0, "2": -15.0})) == {"inverted": True}
@@ -30,8 +31,6 @@ def test_the_yaw_tied_inverted_pairs_with_a_trim_on_the_path_are_flown():
 
 
 def test_each_unflown_pair_is_named_with_its_reason():
-    pitch = _unflown_reason(_row({"1": 15.0, "4": -15.0}, 11.9))
-    assert "tie the roll to the pitch (M = -5.25 K)" in pitch and "11.9 deg of margin" in pitch
     path = _unflown_reason(_row({"3": 0.0, "4": -30.0}, 0.7, -2.24))
     assert "need 2.2 deg beyond the limit" in path
     diagonal = _unflown_reason(_row({"1": 30.0, "3": 0.0}, 10.5, 5.0))

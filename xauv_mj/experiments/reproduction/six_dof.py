@@ -37,6 +37,7 @@ from xauv_mj.control.inverted_flight import (
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.roll_steering import steerable
 from xauv_mj.control.speed_bursts import speed_burst_policy
+from xauv_mj.control.tied_pitch import TiedPitchPolicy, pitch_tied
 from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.experiments import runner
 from xauv_mj.experiments.reproduction.cache import cached_json, code_version
@@ -94,7 +95,11 @@ def closed_loop(spec: dict) -> dict[str, float]:
         trajectory=Sinusoid(speed=spec["speed"]),
         initial_roll=roll,
     )
-    if spec.get("inverted"):
+    if spec.get("inverted") and pitch_tied(dict(stuck)):  # two free fins, pitch tied to roll
+        policy = TiedPitchPolicy(
+            scenario=env.task.scenario, trajectory=env.task.trajectory, level_entry=level
+        )
+    elif spec.get("inverted"):
         policy = InvertedFlightPolicy.for_environment(env, level_entry=level)
     elif spec.get("bursts"):
         policy = speed_burst_policy(env, *spec["bursts"])
@@ -177,9 +182,9 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     # (18 of the 21 such singles hold it, README.md); every other set launches upright (_launch).
     singles = [r for r in at_paper if len(r["stuck"]) == 1]
     # Pairs fly upright where they have an upright trim; one whose only trim is inverted is flown
-    # inverted where the roll steering holds it (fins 1, 2 or 3, 4 stuck) and the trim holds along
-    # the whole sinusoid (flyable_inverted_pair); the others are misses without a run, each
-    # explained in the report (pitch tied to the roll, or no trim on the path).
+    # inverted where the roll steering (fins 1, 2 or 3, 4 stuck) or the LQG (fins 1, 4 or 2, 3)
+    # holds it and the trim holds along the whole sinusoid (flyable_inverted_pair); the others are
+    # misses without a run, each explained in the report (no trim on the path).
     pairs = [
         r
         for r in at_paper
@@ -220,10 +225,12 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
 
 def flyable_inverted_pair(row: dict) -> bool:
     """Whether a pair's map row (inverted branch) is flown inverted: the roll steering holds its
-    two free fins (:func:`~xauv_mj.control.roll_steering.steerable`) and it has a trim at every
-    phase of the sinusoid, the launch's included (8 of the 18 at 1 m/s, README.md)."""
+    two free fins (:func:`~xauv_mj.control.roll_steering.steerable`), or the LQG of
+    :mod:`xauv_mj.control.tied_pitch` where they tie the pitch to the roll, and it has a trim at
+    every phase of the sinusoid, the launch's included (16 of the 18 at 1 m/s, README.md)."""
     stuck = {int(k): v for k, v in row["stuck"].items()}
-    return row.get("branch") == "inverted" and row.get("sinusoid_feasible", False) and steerable(stuck)
+    flyable = steerable(stuck) or pitch_tied(stuck)
+    return row.get("branch") == "inverted" and row.get("sinusoid_feasible", False) and flyable
 
 
 def _launch(row: dict) -> dict:

@@ -214,14 +214,9 @@ def _unflown_reason(m: Mapping) -> str:
     """Why a set with an inverted-only trim is not flown, as a clause with its number."""
     if not m.get("sinusoid_feasible", False):
         return f"its only trim is inverted, {_path_text(m)}"
-    found = tie({int(k): v for k, v in m["stuck"].items()})
-    if found is None:
+    if tie({int(k): v for k, v in m["stuck"].items()}) is None:
         return "inverted only, two diagonal free fins: the roll angle moves K only, M and N stay tied"
-    return (
-        f"inverted only ({m['margin']:.1f} deg of margin), and the two free fins tie the roll to the "
-        f"pitch (M = {found[1]:+.2f} K): steered through the roll angle it fell back upright within "
-        "1.4-4.3 s, unsteered within 4.2-8.6 s, the pitch first (README.md)"
-    )
+    return f"inverted only ({m['margin']:.1f} deg of margin), not flown"
 
 
 def _path_text(m: Mapping) -> str:
@@ -268,7 +263,11 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
         "is the inverted one, cases 5-7, and the pairs whose two free fins tie the yaw to the roll "
         "(fins 1, 2 or 3, 4 stuck), flown with the roll angle steering the yaw "
-        "(`xauv_mj/control/roll_steering.py`).",
+        "(`xauv_mj/control/roll_steering.py`), and those whose free fins tie the pitch to the roll "
+        "(fins 1, 4 or 2, 3 stuck), flown with the paper's surge law and an LQG on the fins about the "
+        "inverted trim (`xauv_mj/control/tied_pitch.py`; linearized there, the roll, pitch-heave and "
+        "sway-yaw modes are unstable and each is reachable from the two free fins, "
+        "`xauv_mj/vehicle/linearization.py`).",
         "",
     ]
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
