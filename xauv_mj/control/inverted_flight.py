@@ -26,7 +26,8 @@ track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 sing
 only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back on
 the smooth entry and hold entered level (``level_entry``, 4.9-5.1 mm). With two stuck fins that
 tie the yaw to the roll the roll angle steers the yaw (:mod:`xauv_mj.control.roll_steering`): the
-8 such inverted-only pairs track within 2.3 cm.
+8 such inverted-only pairs track within 2.3 cm; the 8 that tie the pitch to the roll fly with
+:mod:`xauv_mj.control.tied_pitch` (within 3.1 cm).
 """
 
 from __future__ import annotations

@@ -23,8 +23,8 @@ loop runs a decade slower (control/inverted_flight.py, STEERED_LATERAL_GAINS).
 Not steered: with the pitch tied to the roll (free 1, 4 or 2, 3) the same offset driven by the
 paper's pitch demand tau_qd was measured to fall back upright within 1.4-4.3 s (fins 1:+15 4:-15
 and 2:-15 3:+15 deg, filtered or not; unsteered the pitch goes first, after 4.2-8.6 s): the pitch
-law, made for a moment it gets at once, does not pass through the roll loop. Two
-diagonal free fins (K free, M and N tied) leave nothing for the roll angle to steer.
+law, made for a moment it gets at once, does not pass through the roll loop; those pairs are
+flown by the LQG of :mod:`xauv_mj.control.tied_pitch` instead. Two diagonal free fins (K free, M and N tied) leave nothing for the roll angle to steer.
 """
 
 from __future__ import annotations
