@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from xauv_mj import tasks
 from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
 from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS
 from xauv_mj.control.tied_pitch import DT, TiedPitchPolicy, TrimTable, lqr_gain, pitch_tied
@@ -55,6 +56,8 @@ def test_pitch_tied_sets_and_bad_input():
     assert not pitch_tied({1: 0.1, 2: -0.1}) and not pitch_tied({1: 0.1}) and not pitch_tied({1: 0.1, 3: 0.1})
     with pytest.raises(ValueError, match="tie the pitch"):
         TiedPitchPolicy(scenario=Scenario("p", "p", stuck_fins=((1, 0.2), (2, -0.2))))
+    with pytest.raises(ValueError, match="free"):
+        TiedPitchPolicy.for_environment(tasks.load("mujoco", "case5"))
 
 
 def test_the_trim_table_unwraps_the_roll_across_pi():
@@ -80,7 +83,7 @@ def test_the_lqg_flies_the_pitch_tied_pair_inverted_within_the_pair_target():
     within the issue's 5 cm pair target (measured over 50-100 s: 2.33 cm mean, 0.77 cm lateral;
     over 600 s 2.51 cm at 50-150 s, 2.47 cm at 450-600 s, README.md)."""
     env = _pair_env(60.0)
-    log = runner.run_episode(env, TiedPitchPolicy(scenario=env.task.scenario, trajectory=env.task.trajectory))
+    log = runner.run_episode(env, TiedPitchPolicy.for_environment(env))
     assert np.min(np.abs(log["roll"])) > 170 * DEG
     steady = log["t"] >= 50.0 - 1e-9
     error = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2 + log["y"] ** 2)[steady]

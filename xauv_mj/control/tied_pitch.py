@@ -145,6 +145,15 @@ class TiedPitchPolicy:
         self.estimate = np.zeros(len(A))
         self._last = None  # (reference action, action) of the last step, the filter's input
 
+    @classmethod
+    def for_environment(cls, env, **kwargs) -> TiedPitchPolicy:
+        """The policy matched to ``env``'s scenario and trajectory (a free task launched rolled
+        over, :func:`~xauv_mj.control.inverted_flight.inverted_launch`)."""
+        if not getattr(env.task, "free", False):
+            raise ValueError("the pitch-tied LQG needs a free (6-DOF) task")
+        kwargs.setdefault("trajectory", env.task.trajectory)
+        return cls(scenario=env.task.scenario, **kwargs)
+
     def reference_state(self, t: float, row: np.ndarray) -> np.ndarray:
         """The trim state at time t: (y, z, phi, theta, psi, u, v, w, p, q, r) on the path."""
         _, z, xd, zd, _, _ = self.path.derivatives(t)

@@ -96,9 +96,7 @@ def closed_loop(spec: dict) -> dict[str, float]:
         initial_roll=roll,
     )
     if spec.get("inverted") and pitch_tied(dict(stuck)):  # two free fins, pitch tied to roll
-        policy = TiedPitchPolicy(
-            scenario=env.task.scenario, trajectory=env.task.trajectory, level_entry=level
-        )
+        policy = TiedPitchPolicy.for_environment(env, level_entry=level)
     elif spec.get("inverted"):
         policy = InvertedFlightPolicy.for_environment(env, level_entry=level)
     elif spec.get("bursts"):
