@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments import runner
 from xauv_mj.experiments.logs import EpisodeLog, steady_state_statistics
 from xauv_mj.experiments.runner import Job
@@ -209,3 +210,19 @@ def test_a_long_horizon_allocates_for_the_steps_run_not_for_the_horizon():
     log = recorder.arrays()
     assert log["t"][-1] == pytest.approx(5000 * CONTROL_TIMESTEP, abs=1e-9)
     assert np.all(np.isfinite(log["error"]))
+
+
+def test_run_tracking_keeps_the_logs_errors_at_the_logs_times():
+    """run_tracking is run_episode without the log: the same episode gives the same t, e_x, e_z and
+    lateral deviation y, bit for bit (both read the true position at the same steps; the lighter
+    loop only records less)."""
+    make = lambda: runner.make_environment("case5", "mujoco-6dof", time_limit=2.0)  # noqa: E731
+    env = make()
+    log = runner.run_episode(env, ControllerPolicy.for_environment(env, "proposed"))
+    env = make()
+    tracked = runner.run_tracking(env, ControllerPolicy.for_environment(env, "proposed"))
+    assert sorted(tracked) == ["e_x", "e_y", "e_z", "t"]
+    assert tracked["t"].shape == (101,)  # 2 s at 0.02 s and the start
+    for mine, theirs in (("t", "t"), ("e_x", "e_x"), ("e_z", "e_z"), ("e_y", "y")):
+        np.testing.assert_array_equal(tracked[mine], log[theirs])
+    assert np.max(np.abs(tracked["e_y"])) > 0.0  # the 6-DOF plant's lateral deviation is logged

@@ -16,6 +16,7 @@ from xauv_mj.vehicle.trim import (
     TrimModel,
     TrimNotConverged,
     TrimSolver,
+    _Equations,
     set_trim_state,
     trim_vector,
 )
@@ -230,3 +231,45 @@ def test_no_branch_has_a_trim_names_both_binding_constraints(solver):
 def test_an_unknown_branch_is_refused(solver):
     with pytest.raises(ValueError, match="'sideways'"):
         solver.solve({}, 1.0, branch="sideways")
+
+
+def test_the_kernels_residual_is_the_readable_forms():
+    """The residual runs the plant's kernel (FreeKernel.apply); with ``readable=True`` it runs
+    hydrodynamics.generalized_forces. tests/vehicle/test_hydro_kernels.py holds the two loads equal
+    to 1e-12; through the solve for the accelerations the residuals (O(1-10) N) agree to 1e-9."""
+    kernel, readable = TrimModel(), TrimModel(readable=True)
+    rng = np.random.default_rng(12)
+    for _ in range(20):
+        x = np.concatenate([rng.uniform(-1.0, 1.0, 3), rng.uniform(-0.5, 0.5, 4), rng.uniform(0.0, 9.0, 1)])
+        speed, rate, angle = rng.uniform(0.5, 2.0), rng.uniform(-0.02, 0.02), rng.uniform(-0.1, 0.1)
+        a, b = kernel.residual(x, speed, rate, angle), readable.residual(x, speed, rate, angle)
+        assert np.max(np.abs(a)) > 0.1  # a state off trim: the comparison is not of zeros
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)
+
+
+def test_the_equality_constraints_jacobian_of_a_known_affine_residual():
+    """_Equations on r(x) = A x + c: the value is scale * r (scale 1 / (1 % of the weight)), its
+    Jacobian scale * A on the unknowns that move and zero on the fixed ones and on s; the value at
+    the point is evaluated once for both. Forward differences of an affine map are exact up to
+    rounding: 1e-6 relative to entries of O(scale) (the step is 1.5e-8)."""
+    rng = np.random.default_rng(3)
+    A, c = rng.normal(size=(6, 8)), rng.normal(size=6)
+    calls = []
+
+    def residual(x):
+        calls.append(x.copy())
+        return A @ x + c
+
+    bounds = [(-1.0, 1.0)] * 8 + [(0.0, 2.0)]
+    bounds[4] = (0.2, 0.2)  # a stuck fin
+    z = np.array([0.1, -0.2, 0.3, 0.0, 0.2, 1.0, -0.5, 0.4, 0.7])  # fin 3 at its upper bound
+    eq = _Equations(residual, bounds, weight=P.W)
+    scale = 1.0 / (0.01 * P.W)
+    np.testing.assert_allclose(eq.value(z), scale * (A @ z[:8] + c), rtol=1e-12)
+    J = eq.jacobian(z)
+    expected = np.zeros((6, 9))
+    moving = [0, 1, 2, 3, 5, 6, 7]
+    expected[:, moving] = scale * A[:, moving]
+    np.testing.assert_allclose(J, expected, rtol=0.0, atol=1e-6 * scale)
+    assert len(calls) == 1 + len(moving)  # the value once, one step per moving unknown
+    assert all(x[5] <= 1.0 for x in calls)  # the step at the upper bound went backwards

@@ -97,22 +97,11 @@ def _simulate(episode: Episode) -> tuple[dict[str, np.ndarray], Any, ControllerP
     )
     controller, policy_kwargs = policy_arguments(episode.controller)
     policy = ControllerPolicy.for_environment(env, controller, **policy_kwargs)
-    task, physics = env.task, env.physics
-    t, e_x, e_z, error = [], [], [], []
-    timestep = env.reset()
-    while True:
-        action = policy(timestep)
-        # The true position, not the observation: with sensors other than ideal that is an estimate.
-        ex, ey, ez = task.tracking_error(physics)
-        t.append(physics.time())
-        e_x.append(ex)
-        e_z.append(ez)
-        error.append(math.hypot(ex, ey, ez))  # 3-D on the 6-DOF plant, as task.position_error
-        if timestep.last():
-            break
-        timestep = env.step(action)
-    arrays = {k: np.asarray(v) for k, v in dict(t=t, e_x=e_x, e_z=e_z, error=error).items()}
-    return arrays, task, policy
+    arrays = runner.run_tracking(env, policy)
+    e_y = arrays.pop("e_y")
+    # 3-D on the 6-DOF plant, as task.position_error
+    arrays["error"] = np.array([math.hypot(*e) for e in zip(arrays["e_x"], e_y, arrays["e_z"])])
+    return arrays, env.task, policy
 
 
 def detection_delays(task, policy: ControllerPolicy) -> dict[str, float]:

@@ -109,6 +109,27 @@ def run_episode(
     return EpisodeLog(recorder.arrays())
 
 
+def run_tracking(env, policy: Callable[[Any], np.ndarray]) -> dict[str, np.ndarray]:
+    """Run one episode of ``env`` under ``policy`` keeping only the true tracking errors.
+
+    Returns arrays ``t`` (s) and ``e_x``, ``e_y``, ``e_z`` (m, :meth:`task.tracking_error`: e_y is
+    the lateral deviation, 0 on the vertical-plane plants), one row per control step at the times
+    :func:`run_episode` logs. The lighter loop for results that need no other signal: a full log
+    row costs about 10 % of a 6-DOF closed-loop step (README.md, "Reproduction time").
+    """
+    task, physics = env.task, env.physics
+    rows = []
+    timestep = env.reset()
+    while True:
+        action = policy(timestep)
+        # The true position, not the observation: with sensors other than ideal that is an estimate.
+        rows.append((physics.time(), *task.tracking_error(physics)))
+        if timestep.last():
+            break
+        timestep = env.step(action)
+    return {k: np.array(column) for k, column in zip(("t", "e_x", "e_y", "e_z"), zip(*rows))}
+
+
 def planned_steps(env) -> int:
     """Control steps of one episode of ``env`` (its time limit over its control timestep)."""
     return episode_rows(env.task.scenario.time_limit, env.control_timestep())

@@ -43,6 +43,7 @@ from scipy import optimize
 
 from xauv_mj.errors import N_FINS, check_finite, check_positive, check_stuck_fins
 from xauv_mj.vehicle import frames
+from xauv_mj.vehicle.hydro_kernels import FreeKernel
 from xauv_mj.vehicle.hydrodynamics import (
     added_mass_matrix,
     fin_wrench_matrix,
@@ -139,6 +140,12 @@ class TrimModel:
     Parameters
     ----------
     params, lateral, fins : the vehicle, as for :func:`xauv_mj.vehicle.physics.load_physics`.
+    readable : evaluate the loads with the readable
+        :func:`xauv_mj.vehicle.hydrodynamics.generalized_forces` instead of the plant's kernel
+        (:class:`xauv_mj.vehicle.hydro_kernels.FreeKernel`, the loads the plant's step applies,
+        held equal to the readable form by tests/vehicle/test_hydro_kernels.py). The kernel
+        makes a residual 2.8 times cheaper (351 -> 125 us), and the trim map's solves spend
+        three quarters of their time in residuals (README.md, "Reproduction time").
     """
 
     def __init__(
@@ -146,6 +153,7 @@ class TrimModel:
         params: VehicleParams = VehicleParams(),
         lateral: LateralParams = LateralParams(),
         fins: FinGeometry = FinGeometry(),
+        readable: bool = False,
     ):
         self.params, self.lateral = params, lateral
         # All fins locked: a trimmed fin does not move, whatever holds it (servo or fault).
@@ -154,6 +162,26 @@ class TrimModel:
         self._G = fin_wrench_matrix(params, fins)
         self._M_A = added_mass_matrix(params, lateral)
         self._root_dof = int(self._model.joint("root").dofadr[0])
+        self._kernel = None if readable else FreeKernel(self._model, params, lateral, fins, disturbance=None)
+        if self._kernel is not None:
+            self._kernel.bind(self._model, self._data)
+            self._kernel.set_locked([True] * N_FINS)
+
+    def _apply_loads(self) -> None:
+        """Write the loads of the state in the model's data into qfrc_applied (locked fins)."""
+        if self._kernel is not None:
+            self._kernel.apply()
+            return
+        generalized_forces(
+            self._model,
+            self._data,
+            params=self.params,
+            lateral=self.lateral,
+            G=self._G,
+            added_mass=self._M_A,
+            disturbance=None,
+            locked=[True] * N_FINS,
+        )
 
     def set_state(self, x: np.ndarray, speed: float, path_rate: float, path_angle: float = 0.0) -> np.ndarray:
         """Put the model's plant in trim state x; return the free joint's path acceleration."""
@@ -163,16 +191,7 @@ class TrimModel:
         """The unbalanced (X, Y, Z, K, M, N), N and N m, paper body frame, of trim state x."""
         m, d = self._model, self._data
         expected = self.set_state(np.asarray(x, dtype=float), speed, path_rate, path_angle)
-        generalized_forces(
-            m,
-            d,
-            params=self.params,
-            lateral=self.lateral,
-            G=self._G,
-            added_mass=self._M_A,
-            disturbance=None,
-            locked=[True] * N_FINS,
-        )
+        self._apply_loads()
         mujoco.mj_fwdAcceleration(m, d)
         M = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, M)
@@ -237,6 +256,45 @@ def trim_vector(trim: Trim) -> np.ndarray:
 def check_speed(speed) -> float:
     """``speed`` (m/s) as a float if it is a finite positive number; else ValueError naming it."""
     return check_positive("speed", speed, "m/s")
+
+
+class _Equations:
+    """The six trim equations of one solve as SLSQP's equality constraint, scaled to O(1): their
+    value at (x, s) and its forward-difference Jacobian over the unknowns that can move.
+
+    scipy differences every column of (x, s) and evaluates the value at the point again for each
+    Jacobian; the stuck fins' and s's columns are zero (fixed by their bounds; s is not in the
+    equations), and the value at the point is the one SLSQP just asked for. That is 7 residuals
+    an iteration for a single stuck fin and 6 for a pair, against 11 (README.md, "Reproduction
+    time"). The step is scipy's for SLSQP: sqrt(eps) absolute, backwards at an upper bound.
+    """
+
+    _STEP = math.sqrt(np.finfo(float).eps)
+
+    def __init__(self, residual, bounds, weight: float):
+        self._residual = residual  # x (8,) -> the six unbalanced N / N m
+        self._scale = 1.0 / (weight * 0.01)  # N to O(1): 1 % of the weight (N)
+        self._lo, self._hi = np.array(bounds, dtype=float).T
+        self._moving = np.flatnonzero(self._lo[:8] < self._hi[:8])
+        self._x, self._f = None, None
+
+    def value(self, z) -> np.ndarray:
+        """The scaled residual of z's x (the last one again without a new evaluation)."""
+        x = np.array(z[:8], dtype=float)
+        if self._x is None or not np.array_equal(x, self._x):
+            self._x, self._f = x, self._scale * self._residual(x)
+        return self._f
+
+    def jacobian(self, z) -> np.ndarray:
+        """(6, 9) forward differences of :meth:`value` at z (clipped into its bounds, as scipy does)."""
+        z = np.clip(np.asarray(z, dtype=float), self._lo, self._hi)
+        f0 = self.value(z)
+        J = np.zeros((6, z.size))
+        for j in self._moving:
+            x = z[:8].copy()
+            x[j] += self._STEP if z[j] + self._STEP <= self._hi[j] else -self._STEP
+            J[:, j] = (self._scale * self._residual(x) - f0) / (x[j] - z[j])
+        return J
 
 
 class TrimSolver:
@@ -320,7 +378,6 @@ class TrimSolver:
         Returns (x, s, converged) for the first start that balances the equations, or
         (None, inf, False) if none does.
         """
-        eq_scale = 1.0 / (self.model.params.W * 0.01)  # N to O(1): 1 % of the weight
         idx = [3 + i for i in free]
         # The thrust keeps its limit: MuJoCo clips the actuator to its ctrlrange, so beyond it the
         # equations do not change; a thrust that falls short shows as an unbalanced surge force.
@@ -328,21 +385,29 @@ class TrimSolver:
         x0 = base.copy()
         x0[7] = min(-self.model.params.X_uu * speed * speed, self.thrust_max)
         z0 = np.append(x0, _RELAXED_FIN if free else 0.0)
+        weights = np.zeros(9)  # the effort term: free fins, roll off the branch's, heading
+        weights[[0, 2, *idx]] = 1e-3
+        centre = np.zeros(9)
+        centre[0] = base[0]
 
         def objective(z):
-            return z[8] + 1e-3 * (z[idx] @ z[idx] + (z[0] - base[0]) ** 2 + z[2] ** 2)
+            return z[8] + weights @ (z - centre) ** 2
 
-        constraints = [
-            {"type": "eq", "fun": lambda z: eq_scale * self.model.residual(z[:8], speed, *path)},
-        ]
-        if free:
-            constraints.append(
-                {"type": "ineq", "fun": lambda z: np.concatenate([z[8] - z[idx], z[8] + z[idx]])}
-            )
+        def gradient(z):
+            return 2.0 * weights * (z - centre) + (np.arange(9) == 8)
+
+        equations = _Equations(lambda x: self.model.residual(x, speed, *path), bounds, self.model.params.W)
+        constraints = [{"type": "eq", "fun": equations.value, "jac": equations.jacobian}]
+        if free:  # s - delta_i >= 0 and s + delta_i >= 0: linear, its Jacobian constant
+            ineq = np.zeros((2 * len(idx), 9))
+            ineq[:, 8] = 1.0
+            ineq[np.arange(len(idx)), idx], ineq[len(idx) + np.arange(len(idx)), idx] = -1.0, 1.0
+            constraints.append({"type": "ineq", "fun": lambda z: ineq @ z, "jac": lambda z: ineq})
         for start in self._starts(z0):
             res = optimize.minimize(
                 objective,
                 start,
+                jac=gradient,
                 method="SLSQP",
                 bounds=bounds,
                 constraints=constraints,

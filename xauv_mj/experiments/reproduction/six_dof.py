@@ -87,16 +87,16 @@ def closed_loop(spec: dict) -> dict[str, float]:
         policy = speed_burst_policy(env, *spec["bursts"])
     else:
         policy = ControllerPolicy.for_environment(env, "proposed", trim_schedule=True)
-    log = runner.run_episode(env, policy)
+    log = runner.run_tracking(env, policy)  # the errors only: the full log would cost 10 % more
     sel = log["t"] >= STEADY_STATE_START - 1e-9
-    error = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2 + log["y"] ** 2)
+    error = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2 + log["e_y"] ** 2)
     t = log["t"]
     return {
         "mean": float(error[sel].mean()),
         # the paper's window and the last 150 s: a 600 s run shows growth, or none, between them
         "mean_to_150": float(error[sel & (t <= CASE_TIME_LIMIT + 1e-9)].mean()),
         "mean_last_150": float(error[t >= t[-1] - CASE_TIME_LIMIT - 1e-9].mean()),
-        "max_lateral": float(np.abs(log["y"][sel]).max()),
+        "max_lateral": float(np.abs(log["e_y"][sel]).max()),
         "final": float(error[-1]),
         "vertical_mean": float(np.hypot(log["e_x"], log["e_z"])[sel].mean()),
     }
