@@ -23,7 +23,7 @@ from __future__ import annotations
 import concurrent.futures as futures
 import math
 import pathlib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -57,6 +57,7 @@ LONG_TIME_LIMIT = 600.0  # s
 # (stuck angle of fin 1 deg, horizon s). Case 7 over 600 s, whose 50-150 s window is the paper's
 # (cases 5 and 6 over 600 s, measured once: no growth between 50-150 s and 450-600 s, README.md).
 INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, CASE_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
+_MAP_CHUNKS = 4  # per speed
 
 
 def closed_loop(spec: dict) -> dict[str, float]:
@@ -127,26 +128,29 @@ def _map_chunk(args: tuple[float, list]) -> list[dict]:
     return trim_map([speed], [{int(k): v for k, v in s.items()} for s in sets])
 
 
-def _pool_map(fn: Callable, items: Sequence, jobs: int) -> list:
-    """``[fn(item) for item in items]`` in ``jobs`` processes (in this one if jobs == 1)."""
-    if jobs <= 1 or len(items) <= 1:
-        return [fn(item) for item in items]
-    with futures.ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(fn, items))
+def _pool(jobs: int) -> futures.Executor:
+    """The section's workers: ``jobs`` processes, or this process's one thread if jobs == 1."""
+    if jobs <= 1:
+        return futures.ThreadPoolExecutor(max_workers=1)
+    return futures.ProcessPoolExecutor(max_workers=jobs)
 
 
-def compute_map(cache: pathlib.Path, jobs: int, quick: bool) -> list[dict]:
-    """The trim map (quick: fin 1 on three angles at the paper's speed), cached by code version."""
+def compute_map(cache: pathlib.Path, pool: futures.Executor, quick: bool) -> list[dict]:
+    """The trim map (quick: fin 1 on three angles at the paper's speed), cached by code version,
+    computed in ``pool``."""
     version = code_version()
     if quick:
         speeds, sets = [PAPER_SPEED], [{1: float(a)} for a in QUICK_SINGLES]
     else:
         speeds, sets = list(SPEEDS), stuck_sets()
-    chunks = [(u, sets[i::2]) for u in speeds for i in range(2)]
+    # Small chunks so that the workers finish the map together: a chunk's solver costs 0.1 s to
+    # build, and the paper's speed's chunks (the sinusoid's solves too) are the longest.
+    chunks = [(u, sets[i::_MAP_CHUNKS]) for u in speeds for i in range(_MAP_CHUNKS)]
     key = f"trim_map_{'quick' if quick else 'full'}"
 
     def compute() -> list[dict]:
-        rows = [row for part in _pool_map(_map_chunk, chunks, jobs) for row in part]
+        parts = [pool.submit(_map_chunk, chunk) for chunk in chunks]
+        rows = [row for part in parts for row in part.result()]
         for row in rows:  # JSON keys are strings; keep the fin numbers as the map's keys say
             row["stuck"] = {str(k): v for k, v in row["stuck"].items()}
         return rows
@@ -157,6 +161,11 @@ def compute_map(cache: pathlib.Path, jobs: int, quick: bool) -> list[dict]:
 def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     """The closed-loop episodes: singles at the paper's speed, pairs with a trim, the fast cases,
     and the nominal and case-2 regression runs."""
+    return map_specs(rows, quick) + fixed_specs(quick)
+
+
+def map_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
+    """The episodes the map decides: the singles at the paper's speed and the pairs with a trim."""
     T = 60.0 if quick else GRID_TIME_LIMIT
     at_paper = [r for r in rows if r["speed"] == PAPER_SPEED]
     # A single fin whose map trim is inverted is launched rolled over onto it and flown inverted
@@ -165,9 +174,16 @@ def grid_specs(rows: Sequence[dict], quick: bool) -> list[dict]:
     # Pairs fly upright: one whose only trim is inverted is a miss without a run (none of the 16
     # inverted pairs tried held inverted, README.md), which spares the reproduction 18 runs.
     pairs = [r for r in at_paper if len(r["stuck"]) == 2 and r["feasible"] and r.get("branch") != "inverted"]
-    specs = [
+    return [
         {"stuck": r["stuck"], "speed": PAPER_SPEED, "time_limit": T, **_launch(r)} for r in singles + pairs
     ]
+
+
+def fixed_specs(quick: bool) -> list[dict]:
+    """The episodes that do not depend on the map: cases 5-7 (faster, with speed bursts, over
+    600 s, inverted) and the nominal and case-2 regression runs."""
+    T = 60.0 if quick else GRID_TIME_LIMIT
+    specs = []
     if not quick:
         specs += [{"stuck": {"1": a}, "speed": u, "time_limit": CASE_TIME_LIMIT} for _, a, u in FAST_CASES]
         specs += [
@@ -212,13 +228,35 @@ def _cached_closed_loop(args: tuple[str, dict]) -> dict:
     return cached_json(path, key, version, lambda: closed_loop(spec), _check_metrics)
 
 
+def _cost(spec: dict) -> float:
+    """A closed-loop episode's relative cost, to start the longest first: its simulated time, 1.7
+    times over for an inverted one (2.7 against 1.6 s for 100 s, README.md)."""
+    return spec["time_limit"] * (1.7 if spec.get("inverted") else 1.0)
+
+
+def _submit_runs(pool: futures.Executor, cache: pathlib.Path, specs: Sequence[dict]) -> list[futures.Future]:
+    """Futures of the cached closed-loop results of ``specs`` (in their order), the longest started first."""
+    order = sorted(range(len(specs)), key=lambda i: -_cost(specs[i]))
+    submitted = {i: pool.submit(_cached_closed_loop, (str(cache), specs[i])) for i in order}
+    return [submitted[i] for i in range(len(specs))]
+
+
 def six_dof_results(out: pathlib.Path, jobs: int = 1, quick: bool = False) -> dict[str, Any]:
-    """The map rows and the closed-loop results (each with its spec), cached under ``out``/cache."""
+    """The map rows and the closed-loop results (each with its spec), cached under ``out``/cache.
+
+    One pool for the whole section, kept busy to its end: the episodes the map does not decide go
+    first, longest first (the 600 s runs), then the map, then the episodes it decides.
+    """
     cache = out / "cache"
     cache.mkdir(parents=True, exist_ok=True)
-    rows = compute_map(cache, jobs, quick)
-    specs = grid_specs(rows, quick)
-    metrics = _pool_map(_cached_closed_loop, [(str(cache), s) for s in specs], jobs)
+    with _pool(jobs) as pool:
+        fixed = fixed_specs(quick)
+        pending = _submit_runs(pool, cache, fixed)
+        rows = compute_map(cache, pool, quick)
+        decided = map_specs(rows, quick)
+        pending = _submit_runs(pool, cache, decided) + pending
+        metrics = [f.result() for f in pending]
+    specs = decided + fixed  # grid_specs' order
     runs = [{**s, **m} for s, m in zip(specs, metrics)]
     # the trims of the fast cases, at speeds the map does not hold
     case_trims = (
