@@ -1,6 +1,7 @@
 """The reproduction's cache: a bad entry is recomputed with one warning line naming it; writers never collide."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -166,3 +167,15 @@ def test_writers_and_readers_of_one_key_never_collide(cached):
         t.join()
     assert failures == []
     assert sorted(p.name for p in folder.iterdir()) == [path.name]
+
+
+def test_the_errata_readings_give_the_same_rows_in_two_processes():
+    """errata_effects(jobs=2) runs the readings in a pool: the rows, in ERRATA_READINGS' order, are
+    the serial ones exactly (each reading is one deterministic episode; 4 s keeps it short, and
+    leaves the steady-state AVE and MAX NaN: the JSON text compares them too)."""
+    from xauv_mj.experiments.reproduction.scenarios import ERRATA_READINGS, errata_effects
+
+    serial, pooled = errata_effects(4.0), errata_effects(4.0, jobs=2)
+    assert [r["reading"] for r in pooled] == [r.label for r in ERRATA_READINGS]
+    assert json.dumps(pooled) == json.dumps(serial)
+    assert all(math.isfinite(r["final_error"]) for r in pooled if r["diverged"] is None)

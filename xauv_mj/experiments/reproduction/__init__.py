@@ -72,9 +72,9 @@ def reproduce(
     figures = make_figures(results, scenarios, out / "figures", plants)
     horizon = scenarios["nominal"].time_limit
     key = f"errata_T{horizon:.0f}"
-    errata = cached_json(
-        out / "cache" / f"{key}_{version}.json", key, version, lambda: errata_effects(horizon), check_errata
-    )
+    path = out / "cache" / f"{key}_{version}.json"
+    errata = cached_json(path, key, version, lambda: errata_effects(horizon, jobs), check_errata)
+    t_errata = time.perf_counter() - t0
     # the section "Sensors and faults" runs on the planar MuJoCo plant; its time counts in the wall time
     fault_text = _fault_section(out, version, jobs, quick) if "mujoco" in plants else ""
     wall = time.perf_counter() - t0
@@ -87,7 +87,7 @@ def reproduce(
         "episodes": f"{len(runs)} on {len(plants)} plants",
         "code version": version,
         "episodes run (the rest from the cache)": str(ran),
-        "wall time": f"{wall:.1f} s ({t_runs:.1f} s of episodes, {jobs} job(s))",
+        "wall time": f"{wall:.1f} s ({t_runs:.1f} s of episodes, figures and errata to {t_errata:.1f} s, {jobs} job(s))",
     }
     extra: list[str] = []
     if SIX_DOF in plants:  # the 6-DOF fault section: the trim map and the trim-scheduled controller

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
+from concurrent import futures
 from typing import Any
 
 import numpy as np
@@ -148,38 +149,41 @@ ERRATA_READINGS = (
 )
 
 
-def errata_effects(time_limit: float) -> list[dict[str, float | str | None]]:
+def errata_effects(time_limit: float, jobs: int = 1) -> list[dict[str, float | str | None]]:
     """Every reading of :data:`ERRATA_READINGS` on the paper plant: its statistics, or why it diverged.
 
     Each entry has ``reading``, ``AVE`` and ``MAX`` (m, steady state), ``final_error`` (m) and
-    ``diverged`` (the error message, or None).
+    ``diverged`` (the error message, or None). The readings run in ``jobs`` processes: one after
+    the other they cost 19 s of a cold reproduction with the second core idle.
     """
-    rows: list[dict[str, float | str | None]] = []
-    for r in ERRATA_READINGS:
-        row: dict[str, float | str | None] = dict(reading=r.label, AVE=None, MAX=None, final_error=None)
-        try:
-            res = runner.run(
-                r.task,
-                "proposed",
-                "paper",
-                time_limit=time_limit,
-                params=r.params,
-                control_options=r.control_options,
-            )
-        except DivergenceError as exc:
-            rows.append({**row, "diverged": str(exc)})
-            continue
-        final = float(res.log["error"][-1])
-        rows.append(
-            {
-                **row,
-                "AVE": res.statistics["AVE"],
-                "MAX": res.statistics["MAX"],
-                "final_error": final,
-                "diverged": None,
-            }
+    if jobs <= 1:
+        return [_errata_row(r, time_limit) for r in ERRATA_READINGS]
+    with futures.ProcessPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(_errata_row, ERRATA_READINGS, [time_limit] * len(ERRATA_READINGS)))
+
+
+def _errata_row(r: Reading, time_limit: float) -> dict[str, float | str | None]:
+    """One reading's row of :func:`errata_effects`."""
+    row: dict[str, float | str | None] = dict(reading=r.label, AVE=None, MAX=None, final_error=None)
+    try:
+        res = runner.run(
+            r.task,
+            "proposed",
+            "paper",
+            time_limit=time_limit,
+            params=r.params,
+            control_options=r.control_options,
         )
-    return rows
+    except DivergenceError as exc:
+        return {**row, "diverged": str(exc)}
+    final = float(res.log["error"][-1])
+    return {
+        **row,
+        "AVE": res.statistics["AVE"],
+        "MAX": res.statistics["MAX"],
+        "final_error": final,
+        "diverged": None,
+    }
 
 
 def check_errata(rows: Any) -> None:

@@ -128,7 +128,7 @@ def _map_chunk(args: tuple[float, list]) -> list[dict]:
     return trim_map([speed], [{int(k): v for k, v in s.items()} for s in sets])
 
 
-def _pool(jobs: int) -> futures.Executor:
+def worker_pool(jobs: int) -> futures.Executor:
     """The section's workers: ``jobs`` processes, or this process's one thread if jobs == 1."""
     if jobs <= 1:
         return futures.ThreadPoolExecutor(max_workers=1)
@@ -249,7 +249,7 @@ def six_dof_results(out: pathlib.Path, jobs: int = 1, quick: bool = False) -> di
     """
     cache = out / "cache"
     cache.mkdir(parents=True, exist_ok=True)
-    with _pool(jobs) as pool:
+    with worker_pool(jobs) as pool:
         fixed = fixed_specs(quick)
         pending = _submit_runs(pool, cache, fixed)
         rows = compute_map(cache, pool, quick)
