@@ -6,7 +6,9 @@ constant, so the accelerations of MuJoCo's free joint are those of the path, zer
 one. The six equations are the ones the MuJoCo 6-DOF plant integrates, evaluated the same way:
 MuJoCo's rigid body (gravity W, Coriolis and centripetal terms, the fins' coupling) through
 mj_forward, and the loads of :func:`xauv_mj.vehicle.hydrodynamics.generalized_forces` (damping,
-lift, buoyancy B, fin forces, the propeller's roll torque, the exact added mass). The residual is
+lift, buoyancy B, fin forces, the propeller's roll torque, the exact added mass), evaluated by the
+plant's own kernel (:class:`xauv_mj.vehicle.hydro_kernels.FreeKernel`, held equal to that readable
+form; ``TrimModel(readable=True)`` runs the readable one). The residual is
 the unbalanced wrench (M + J^T M_A J)(qacc - qacc_path) on the free joint, in newtons and newton
 metres: it is zero exactly when the plant would stay on the path.
 
@@ -144,8 +146,9 @@ class TrimModel:
         :func:`xauv_mj.vehicle.hydrodynamics.generalized_forces` instead of the plant's kernel
         (:class:`xauv_mj.vehicle.hydro_kernels.FreeKernel`, the loads the plant's step applies,
         held equal to the readable form by tests/vehicle/test_hydro_kernels.py). The kernel
-        makes a residual 2.8 times cheaper (351 -> 125 us), and the trim map's solves spend
-        three quarters of their time in residuals (README.md, "Reproduction time").
+        makes a residual 2.9 times cheaper (202 against 590 us, side by side), and the trim
+        map's solves spend three quarters of their time in residuals (README.md, "Reproduction
+        time").
     """
 
     def __init__(
