@@ -88,7 +88,7 @@ def closed_loop(spec: dict) -> dict[str, float]:
         policy = speed_burst_policy(env, *spec["bursts"])
     else:
         policy = ControllerPolicy.for_environment(env, "proposed", trim_schedule=True)
-    log = runner.run_tracking(env, policy)  # the errors only: the full log would cost 10 % more
+    log = runner.run_tracking(env, policy)  # the errors only: a full log row is ~10 % of a step
     sel = log["t"] >= STEADY_STATE_START - 1e-9
     error = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2 + log["e_y"] ** 2)
     t = log["t"]
