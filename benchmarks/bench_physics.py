@@ -5,12 +5,14 @@ variants and the ratio full / bare (issue target: <= 4x). "full" is one step(n) 
 "per ctrl" calls step(4) once per 0.02 s control step with set_control in between, as
 dm_control's Environment does, and includes each call's fixed cost. Both runs start from the same
 cruising state with the same controls; the bare run has no hydrodynamics, so it drifts away from
-the cruise, which does not change MuJoCo's cost per step.
+the cruise, which does not change MuJoCo's cost per step. ``--stuck`` adds a row per variant
+with fin 1 stuck at 10 deg (case 5): a locked fin is held in every physics step.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 import mujoco
@@ -64,11 +66,15 @@ def main() -> None:
     ap.add_argument("-n", type=int, default=20000, help="physics steps per timing run")
     ap.add_argument("--repeats", type=int, default=5, help="timing runs; the fastest is reported")
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
+    ap.add_argument("--stuck", action="store_true", help="add rows with fin 1 stuck at 10 deg")
     args = ap.parse_args()
     print(f"mujoco {mujoco.__version__}; {args.n} steps, best of {args.repeats}")
     print(f"{'variant':28s} {'bare us':>8s} {'full us':>8s} {'ratio':>6s} {'per ctrl':>9s} {'ratio':>6s}")
     for variant in args.variants:
-        for label, kw in (("", {}), (" + case-2 disturbance", {"disturbance": case2})):
+        rows = [("", {}), (" + case-2 disturbance", {"disturbance": case2})]
+        if args.stuck:
+            rows.append((" + fin 1 stuck", {"stuck_fins": {1: math.radians(10.0)}}))
+        for label, kw in rows:
             b, f, c = bench(variant, args.n, args.repeats, **kw)
             print(f"{variant + label:28s} {b:8.2f} {f:8.2f} {f / b:6.2f} {c:9.2f} {c / b:6.2f}")
 

@@ -379,11 +379,16 @@ class AUVPhysics(dm_mujoco.Physics):
     def _hold_fins(self) -> bool:
         """Put locked fins at their angles (stuck, or the clipped command) with zero rate; True if
         anything changed."""
-        qpos, qvel = self.data.qpos, self.data.qvel
-        commands = np.clip(self.data.ctrl[1:5], -self.params.fin_max, self.params.fin_max).tolist()
+        # Element by element on Python floats: this runs in every physics step with a locked fin,
+        # and with np.clip of the four commands it cost 6.3 us instead of 1.3; case 5's closed-loop
+        # control step took 10 % (6-DOF) and 12 % (planar) longer (benchmarks/bench_physics.py --stuck).
+        qpos, qvel, ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
+        fin_max = self.params.fin_max
         changed = False
         for i in self._kernel.locked_fins:
-            target = self._stuck.get(i + 1, commands[i])
+            target = self._stuck.get(i + 1)
+            if target is None:  # an ideal fin: at its command, clipped as MuJoCo clips the ctrlrange
+                target = min(max(float(ctrl[1 + i]), -fin_max), fin_max)
             adr, dof = self._fin_qposadr[i], self._fin_dofadr[i]
             if qpos[adr] != target or qvel[dof] != 0.0:
                 qpos[adr] = target
