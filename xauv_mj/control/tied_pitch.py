@@ -203,7 +203,7 @@ class TiedPitchPolicy:
             applied = np.concatenate([action[:1], np.asarray(obs["fin_angles"], dtype=float)])
             self.estimate = self.A @ self.estimate + self.B @ (applied - reference)
         innovation = error[list(MEASURED)] - self.C @ self.estimate
-        innovation[2:5] = np.angle(np.exp(1j * innovation[2:5]))
+        innovation[2:5] = linearization.wrap_angles(innovation[2:5])  # phi, theta, psi: MEASURED[2:5]
         self.estimate = self.estimate + self.L @ innovation
 
     def diagnostics(self) -> dict:

@@ -51,10 +51,15 @@ def set_paper_state(physics: AUVPhysics, state) -> None:
     physics.forward()
 
 
+def wrap_angles(a) -> np.ndarray:
+    """Angles ``a`` (rad, an array) wrapped to (-pi, pi]."""
+    return np.angle(np.exp(1j * np.asarray(a, dtype=float)))
+
+
 def state_error(s, s_ref) -> np.ndarray:
     """s - s_ref for the 11-entry state of :data:`STATE_NAMES`, the angles wrapped to (-pi, pi]."""
     e = np.asarray(s, dtype=float) - np.asarray(s_ref, dtype=float)
-    e[ANGLES] = np.angle(np.exp(1j * e[ANGLES]))
+    e[ANGLES] = wrap_angles(e[ANGLES])
     return e
 
 
