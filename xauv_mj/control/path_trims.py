@@ -30,6 +30,19 @@ def path_angle(trajectory, t: float) -> float:
     return math.atan2(z_dot, x_dot)
 
 
+def schedule_angles(trajectory) -> np.ndarray:
+    """The :data:`N_ANGLES` path angles (rad) a trim schedule is solved at: evenly over the range
+    ``trajectory`` sweeps in its first :data:`HORIZON` s (only 0 on a path of constant angle 0)."""
+    top = max(abs(path_angle(trajectory, t)) for t in np.arange(0.0, HORIZON + 1e-9, 1.0))
+    return np.linspace(-top, top, N_ANGLES) if top > 0.0 else np.zeros(1)
+
+
+def interpolated(angles: np.ndarray, table: np.ndarray, gamma: float) -> np.ndarray:
+    """The rows of ``table`` (one per entry of ``angles``) linearly interpolated at ``gamma``; held
+    at the end rows beyond them."""
+    return np.array([np.interp(gamma, angles, column) for column in table.T])
+
+
 class PathTrims:
     """Trim references interpolated on the path angle of ``trajectory``: ``references(gamma)``
     (a :class:`~xauv_mj.control.trim_references.TrimReferences`, e.g. the inverted trim's in the
@@ -38,9 +51,8 @@ class PathTrims:
 
     def __init__(self, references: Callable[[float], TrimReferences], trajectory):
         self.trajectory = trajectory
-        top = max(abs(path_angle(trajectory, t)) for t in np.arange(0.0, HORIZON + 1e-9, 1.0))
         angles, rows = [], []
-        for gamma in np.linspace(-top, top, N_ANGLES) if top > 0.0 else [0.0]:
+        for gamma in schedule_angles(trajectory):
             refs = references(float(gamma))
             if refs.fins is not None:  # an angle without a trim is left out: the nearest one holds
                 angles.append(float(gamma))
@@ -52,7 +64,7 @@ class PathTrims:
     def at(self, t: float) -> TrimReferences:
         """The interpolated references at time t (s)."""
         gamma = path_angle(self.trajectory, t)
-        roll, heading, *fins = (float(np.interp(gamma, self.angles, col)) for col in self.table.T)
+        roll, heading, *fins = interpolated(self.angles, self.table, gamma).tolist()
         return TrimReferences(
             roll, heading, True, f"trim at path angle {math.degrees(gamma):+.2f} deg", tuple(fins)
         )

@@ -32,7 +32,7 @@ import numpy as np
 from scipy import linalg
 
 from xauv_mj.control.inverted_flight import ENTRY_DURATION, InvertedFlightPolicy, entry_path
-from xauv_mj.control.path_trims import HORIZON, N_ANGLES, path_angle
+from xauv_mj.control.path_trims import interpolated, path_angle, schedule_angles
 from xauv_mj.control.roll_steering import tie
 from xauv_mj.control.trajectory import Sinusoid, path_speed
 from xauv_mj.errors import N_FINS
@@ -78,17 +78,14 @@ def kalman_gain(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 class TrimTable:
     """The inverted trims of a stuck set at :data:`~xauv_mj.control.path_trims.N_ANGLES` path angles
-    over the path's range, their (roll, pitch, heading, fins, thrust, alpha, beta) interpolated
+    over the path's range (path_trims.schedule_angles), their (roll, pitch, heading, fins, thrust, alpha, beta) interpolated
     on the path angle of the reference."""
 
     def __init__(self, stuck: Mapping[int, float], speed: float, trajectory, solver: TrimSolver):
         self.trajectory = trajectory
-        top = max(abs(path_angle(trajectory, t)) for t in np.arange(0.0, HORIZON + 1e-9, 1.0))
-        trims = [
-            solver.solve(stuck, speed, path_angle=g, branch="inverted")
-            for g in np.linspace(-top, top, N_ANGLES)
-        ]
-        kept = [(g, r) for g, r in zip(np.linspace(-top, top, N_ANGLES), trims) if isinstance(r, Trim)]
+        angles = schedule_angles(trajectory)
+        trims = [solver.solve(stuck, speed, path_angle=float(g), branch="inverted") for g in angles]
+        kept = [(g, r) for g, r in zip(angles, trims) if isinstance(r, Trim)]
         if not kept:
             raise ValueError(f"no inverted trim along the path for {dict(stuck)!r}: {trims[0].summary()}")
         self.angles = np.array([g for g, _ in kept])
@@ -100,8 +97,7 @@ class TrimTable:
 
     def at(self, t: float) -> np.ndarray:
         """(roll, pitch, heading, delta_1..4, thrust, alpha, beta) at time t (s)."""
-        gamma = path_angle(self.trajectory, t)
-        return np.array([np.interp(gamma, self.angles, col) for col in self.table.T])
+        return interpolated(self.angles, self.table, path_angle(self.trajectory, t))
 
 
 class TiedPitchPolicy:
