@@ -132,12 +132,27 @@ def time_steps(rec: dict, repeats: int) -> dict:
     return out
 
 
+def _piqp_solve(alloc: FinAllocator, tau_qd: float, u: float) -> None:
+    """The allocator's PIQP path alone (fill, update, solve), as it runs where a bound binds."""
+    alloc._fill_linear(tau_qd, u)
+    alloc._fill_matrix(u)
+    alloc._solver.update(P=alloc._P, c=alloc._c)
+    alloc._solver.solve()
+
+
 def time_allocation(pairs: list, repeats: int) -> dict:
-    """PIQP against the exact one-axis formula and SLSQP on the same requests, in the same run, us."""
+    """The allocator (closed form where no bound binds, else PIQP), PIQP alone, the exact one-axis
+    formula and SLSQP on the same requests, in the same run, us."""
     alloc = FinAllocator(xi=0.5)
     sub = pairs[:: max(1, len(pairs) // 500)]  # SLSQP is slow: 500 requests spread over the run
+    n_piqp = 0
+    for p in pairs:
+        alloc.allocate(*p)
+        n_piqp += alloc.last_piqp_status is not None
     out = {
-        "piqp_us": _per_item(lambda p: alloc.allocate(*p), pairs, repeats),
+        "allocate_us": _per_item(lambda p: alloc.allocate(*p), pairs, repeats),
+        "piqp_share": n_piqp / len(pairs),
+        "piqp_us": _per_item(lambda p: _piqp_solve(alloc, *p), pairs, repeats),
         "exact_us": _per_item(lambda p: alloc.allocate_exact(*p), pairs, repeats),
         "slsqp_us": _per_item(lambda p: alloc.allocate_slsqp(*p), sub, 3),
         "slsqp_default_ftol_us": _per_item(lambda p: alloc.allocate_slsqp(*p, ftol=1e-6), sub, 3),
@@ -159,6 +174,10 @@ def report(out: dict, n: int, duration: float, repeats: int) -> None:
         print(f"  {name:>8s} step (controller + allocation): {us:7.1f} us   target <= 50 us")
     print(f"  proposed step incl. building the Measurement: {out['step_with_measurement_us']:7.1f} us")
     print(f"allocation of eq. (39), xi = 0.5, {out['n_requests']} requests from the run:")
+    print(
+        f"  the allocator (closed form if interior): {out['allocate_us']:7.1f} us; "
+        f"PIQP solved {100 * out['piqp_share']:.1f} % of the requests"
+    )
     print(f"  PIQP dense (setup once, update+solve): {out['piqp_us']:7.1f} us")
     print(f"  exact one-axis formula (Python):       {out['exact_us']:7.1f} us")
     print(f"  scipy SLSQP ({out['n_slsqp']} requests):         {out['slsqp_us']:7.1f} us")

@@ -113,11 +113,32 @@ def test_xi_zero_and_zero_speed_give_zero_fins():
 def test_failed_solve_falls_back_without_nan():
     a = FinAllocator(xi=0.5)
     a._solver.settings.max_iter = 1  # force PIQP_MAX_ITER_REACHED
-    d, status = a.allocate(2.0, 1.0)
-    assert a.last_piqp_status != piqp.PIQP_SOLVED
+    d, status = a.allocate(40.0, 1.0)  # saturates (unconstrained 2.0 rad a fin): PIQP solves it
+    assert a.last_piqp_status not in (None, piqp.PIQP_SOLVED)
     assert status == AllocStatus.FALLBACK and a.n_fallbacks == 1
     assert np.all(np.isfinite(d))
-    np.testing.assert_allclose(d, a.allocate_exact(2.0, 1.0), atol=0)
+    np.testing.assert_allclose(d, a.allocate_exact(40.0, 1.0), atol=0)
+
+
+def test_interior_solutions_are_closed_form_and_saturated_ones_piqps(random_solutions):
+    """Where no free fin saturates the closed form is the exact minimiser, to rounding: 1e-10 rad,
+    as the two forms round differently on problems whose condition number reaches |b|^2 / reg ~ 1e5
+    (xi = 1, u = 2 m/s). Where one does, PIQP solved it (its tolerance, 1e-5 rad as above)."""
+    a = FinAllocator(xi=0.5, stuck_fins={3: 0.2})
+    d, status = a.allocate(1.0, 1.2)
+    assert status == AllocStatus.SOLVED and a.last_piqp_status is None
+    np.testing.assert_allclose(d, a.allocate_exact(1.0, 1.2), atol=1e-10, rtol=0)
+    assert d[2] == 0.2
+    d, status = a.allocate(40.0, 1.2)
+    assert status == AllocStatus.SOLVED and a.last_piqp_status == piqp.PIQP_SOLVED
+    np.testing.assert_allclose(d, a.allocate_exact(40.0, 1.2), atol=1e-5, rtol=0)
+    interior = 0
+    for *_, d, _status, exact, lo, hi in random_solutions:
+        free = hi > lo
+        if np.all(np.abs(exact[free]) < FIN_MAX - 1e-9):
+            interior += 1
+            np.testing.assert_allclose(d, exact, atol=1e-10, rtol=0)
+    assert 200 < interior < len(random_solutions) - 200  # both branches are covered
 
 
 def test_result_is_not_a_view_into_solver_memory():

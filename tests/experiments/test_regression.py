@@ -3,8 +3,12 @@
 ``reference_numbers.json`` holds, for nominal, case2, case5 and case8 on every plant, the
 steady-state AVE, MAX and STDEV of each controller and, for the proposed controller, every logged
 column at t = 10, 50, 100 and 150 s with the column's RMS over the run. They were recorded from
-the code before the restructure of the package (commit 7f97afc); a change that is meant to keep
-behaviour must keep these numbers.
+the code before the restructure of the package (commit 7f97afc), and re-recorded once, when the fin
+allocators began returning the QP's exact minimiser where no bound binds instead of PIQP's
+(interior-point tolerance 1e-8): the proposed controller's samples moved by up to 5e-7 relative,
+SMC's statistics by up to 1.4 % (its sign function amplifies any difference), PID's by 2e-10. A
+change that is meant to keep behaviour must keep these numbers; one that is not re-records them
+with record_reference_numbers.py and says so in its commit.
 
 Tolerances:
 - proposed controller, every column: 1e-9 relative to the larger of the sample and the column's

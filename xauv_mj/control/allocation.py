@@ -15,7 +15,9 @@ Choices, each tested in tests/control/test_allocation.py (the solver facts: docs
 - At xi = 1 the cost is only positive semidefinite; the effort weight is floored at
   ``reg`` (w = max(1 - xi, reg), reg = 1e-3), which returns the minimum-norm minimiser to within
   reg / |b|^2 relative (5e-5 at u = 1 m/s).
-- After every solve the status is checked; anything but PIQP_SOLVED, or a non-finite result,
+- Where no free fin's bound binds, the QP's solution is its stationary point over the free fins,
+  in closed form (:meth:`_BoxAllocator._interior`); PIQP solves the steps where a bound binds.
+- After every PIQP solve the status is checked; anything but PIQP_SOLVED, or a non-finite result,
   falls back to the exact one-axis solution (:func:`exact_allocation`). The result is copied out
   of solver memory, clipped to the box, and stuck fins are set exactly.
 """
@@ -129,8 +131,9 @@ def _check_box(b, lower, upper) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 class _BoxAllocator:
-    """What both fin allocators share: the fin box, stuck fins as equal bounds, the effort floor and
-    one PIQP DenseSolver set up once."""
+    """What both fin allocators share: the fin box, stuck fins as equal bounds, the effort floor, the
+    QP's matrix P = 2 (xi u^4 G + w I) (G per allocator, in solver units), its closed-form interior
+    solution, and one PIQP DenseSolver set up once."""
 
     def _init_box(self, fin_max: float, reg: float) -> None:
         if not (math.isfinite(fin_max) and fin_max > 0.0):
@@ -148,6 +151,7 @@ class _BoxAllocator:
         self.n_fallbacks = 0
 
     def _setup_solver(self) -> None:
+        self._fill_matrix(1.0)
         self._solver = piqp.DenseSolver()
         self._solver.settings.verbose = False
         # Shapes are validated before setup: a solve after a failed setup segfaults (docs/allocation.md).
@@ -169,6 +173,63 @@ class _BoxAllocator:
             self._lower[k - 1] = a
             self._upper[k - 1] = a
         self._stuck = dict(stuck)
+
+    def _prepare_interior(self) -> None:
+        """Factor the free fins' block of G for :meth:`_interior`; after the bounds or G change."""
+        lo, hi = self._solver_bounds()
+        free = self._upper > self._lower
+        self._y_stuck = np.where(free, 0.0, lo)
+        self._G_stuck = np.where(free, self._G @ self._y_stuck, 0.0)  # G_fs y_s on the free rows
+        # G with the stuck rows and columns zeroed: V diag(1 / (xi u^4 lam + w)) V^T is then block
+        # diagonal, (xi u^4 G_ff + w I)^-1 on the free fins; V^T's stuck columns are zeroed so that
+        # the stuck entries of c drop out.
+        self._lam, V = np.linalg.eigh(self._G * np.outer(free, free))
+        self._V, self._Vt_free = V, np.ascontiguousarray(V.T * free)
+        self._box_lo = np.where(free, lo, -np.inf)  # the stuck fins are set, not checked
+        self._box_hi = np.where(free, hi, np.inf)
+
+    def _fill_matrix(self, u: float) -> None:
+        """P = 2 (xi u^4 G + w I)."""
+        u2 = u * u
+        self._P[:] = (2.0 * self.xi * u2 * u2) * self._G
+        self._P.flat[:: N_FINS + 1] += 2.0 * self.weight_effort
+
+    def _stationary(self, u: float) -> np.ndarray:
+        """The QP's stationary point over the free fins, stuck fins held (solver units; c filled).
+
+        It solves 2 (xi u^4 G_ff + w I) y_f = -(c_f + 2 xi u^4 G_fs y_s), here through the
+        eigenvectors of G_ff (:meth:`_prepare_interior`). Not clipped to the box.
+        """
+        k = 2.0 * self.xi * u**4
+        modes = (self._Vt_free @ (self._c + k * self._G_stuck)) / (k * self._lam + 2.0 * self.weight_effort)
+        return self._y_stuck - self._V @ modes
+
+    def _interior(self, u: float) -> np.ndarray | None:
+        """The QP's solution (solver units) if no free fin's bound binds, else None; c filled.
+
+        Inside the box the stationary point meets the KKT conditions with zero multipliers, so by
+        convexity it is the minimiser: PIQP is needed only where a bound binds (docs/allocation.md).
+        """
+        y = self._stationary(u)
+        if (y >= self._box_lo).all() and (y <= self._box_hi).all():
+            return y
+        return None
+
+    def _solve(self, u: float) -> np.ndarray | None:
+        """The QP's solution in solver units (c filled): closed form if interior, else PIQP's; None
+        if PIQP fails (status not PIQP_SOLVED, or a non-finite point). Not clipped to the box."""
+        y = self._interior(u)
+        self.last_piqp_status = None  # None: the closed form, PIQP not called
+        if y is not None:
+            return y
+        self._fill_matrix(u)
+        self._solver.update(P=self._P, c=self._c)
+        self.last_piqp_status = self._solver.solve()
+        x = self._solver.result.x
+        if self.last_piqp_status == piqp.PIQP_SOLVED and np.isfinite(x).all():
+            return np.array(x)  # a new array: result.x is a view the next solve overwrites
+        self.n_fallbacks += 1
+        return None
 
     # configuration -------------------------------------------------------------------------
     @property
@@ -192,12 +253,14 @@ class _BoxAllocator:
     def set_stuck_fins(self, stuck_fins: Mapping[int, float] | None) -> None:
         """Replace the set of stuck fins (None or {} frees them all)."""
         self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
+        self._prepare_interior()
         lo, hi = self._solver_bounds()
         self._solver.update(x_l=lo, x_u=hi)
 
 
 class FinAllocator(_BoxAllocator):
-    """Eq. (39) solved by a PIQP DenseSolver that is set up once and updated every step.
+    """Eq. (39): in closed form where no bound binds, else by a PIQP DenseSolver set up once and
+    updated every step.
 
     Parameters
     ----------
@@ -236,18 +299,18 @@ class FinAllocator(_BoxAllocator):
         if self._M.shape != (N_FINS,) or not np.all(np.isfinite(self._M)):
             raise ValueError(f"params.M_uud must be 4 finite numbers, got {params.M_uud!r}")
         self._Ms = self._M * self._scale  # torque row per solver unit
-        self._MMt = np.outer(self._Ms, self._Ms)
+        self._G = np.outer(self._Ms, self._Ms)  # b b^T per unit u^4
         self._ylo = self._lower / self._scale  # bounds in solver units
         self._yhi = self._upper / self._scale
         self.set_xi(xi)
         self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._fill(1.0, 0.0)
+        self._prepare_interior()
+        self._fill_linear(1.0, 0.0)
         self._setup_solver()
 
     def set_xi(self, xi: float) -> None:
         """Change the weight xi of eq. (39); ValueError if outside [0, 1]."""
         self.xi = check_xi(xi)
-        self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
 
     def _solver_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self._ylo, self._yhi
@@ -258,11 +321,9 @@ class FinAllocator(_BoxAllocator):
         self._yhi[:] = self._upper / self._scale
 
     # solving -------------------------------------------------------------------------------
-    def _fill(self, tau_qd: float, u: float) -> None:
-        """P = 2 (xi b b^T + w I) and c = -2 xi tau_qd b in solver units, b = u^2 M_uud."""
-        u2 = u * u
-        self._P[:] = 2.0 * self.xi * u2 * u2 * self._MMt + self._wI2
-        self._c[:] = -2.0 * self.xi * tau_qd * u2 * self._Ms
+    def _fill_linear(self, tau_qd: float, u: float) -> None:
+        """c = -2 xi tau_qd b in solver units, b = u^2 M_uud (P: :meth:`_fill_matrix` with G = b b^T / u^4)."""
+        self._c[:] = (-2.0 * self.xi * tau_qd * u * u) * self._Ms
 
     def b(self, u: float) -> np.ndarray:
         """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
@@ -272,18 +333,12 @@ class FinAllocator(_BoxAllocator):
         """Fin angles (4,) rad for the desired pitch moment tau_qd (N m) at surge speed u (m/s)."""
         if not (math.isfinite(tau_qd) and math.isfinite(u)):
             raise ValueError(f"tau_qd and u must be finite, got tau_qd={tau_qd!r}, u={u!r}")
-        self._fill(tau_qd, u)
-        self._solver.update(P=self._P, c=self._c)
-        status = self._solver.solve()
-        self.last_piqp_status = status
-        if status == piqp.PIQP_SOLVED:
-            # A new array (result.x is a view the next solve overwrites), clipped to the box so
-            # that the bounds and stuck fins (lower = upper) are exact; NaN survives np.clip.
-            fins = np.clip(self._solver.result.x * self._scale, self._lower, self._upper)
-            if np.isfinite(fins).all():
-                return fins, AllocStatus.SOLVED
-        self.n_fallbacks += 1
-        return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
+        self._fill_linear(tau_qd, u)
+        y = self._solve(u)
+        if y is None:
+            return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
+        # clipped to the box so that the bounds and stuck fins (lower = upper) are exact
+        return np.clip(y * self._scale, self._lower, self._upper), AllocStatus.SOLVED
 
     def allocate_exact(self, tau_qd: float, u: float, regularised: bool = True) -> np.ndarray:
         """The exact one-axis solution of the same problem (:func:`exact_allocation`).
@@ -390,7 +445,8 @@ class ThreeAxisFinAllocator(_BoxAllocator):
     Solves  min_delta  xi |W (u^2 B delta - tau_d)|^2 + w |delta|^2,  |delta_i| <= fin_max,
     with B = :func:`fin_moment_matrix` (3 x 4, rows K, M, N), W = diag(w_K, w_M, w_N) and
     w = max(1 - xi, reg), as the box QP  P = 2 (xi u^4 B^T W^2 B + w I),
-    c = -2 xi u^2 B^T W^2 tau_d  on a PIQP DenseSolver set up once and updated every step.
+    c = -2 xi u^2 B^T W^2 tau_d: in closed form where no bound binds (:meth:`_BoxAllocator._interior`),
+    else on a PIQP DenseSolver set up once and updated every step.
     With W = diag(0, 1, 0) and Table 1's M row this is exactly :class:`FinAllocator`.
 
     Stuck fins are equal bounds; the status is checked every solve and a failed or non-finite
@@ -443,7 +499,8 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         self.xi = check_xi(xi)
         self._set_weights(check_axis_weights(weights))
         self._set_bounds(check_stuck_fins(stuck_fins, self.fin_max))
-        self._fill(np.array([0.0, 1.0, 0.0]), 1.0)
+        self._prepare_interior()
+        self._fill_linear(np.array([0.0, 1.0, 0.0]), 1.0)
         self._setup_solver()
 
     # configuration -------------------------------------------------------------------------
@@ -455,8 +512,7 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         self._weights = w
         W2 = np.diag([v * v for v in w])
         self._BtW2 = self.B.T @ W2  # (4, 3)
-        self._G = np.asfortranarray(self._BtW2 @ self.B)  # B^T W^2 B, (4, 4)
-        self._wI2 = (2.0 * self.weight_effort) * np.eye(N_FINS, order="F")
+        self._G = self._BtW2 @ self.B  # B^T W^2 B, (4, 4)
 
     def _set_bounds(self, stuck: dict[int, float]) -> None:
         super()._set_bounds(stuck)
@@ -477,11 +533,9 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         return np.clip(tau, lower, upper)
 
     # solving -------------------------------------------------------------------------------
-    def _fill(self, tau_d: np.ndarray, u: float) -> None:
-        """P = 2 (xi u^4 B^T W^2 B + w I) and c = -2 xi u^2 B^T W^2 tau_d."""
-        u2 = u * u
-        self._P[:] = 2.0 * self.xi * u2 * u2 * self._G + self._wI2
-        self._c[:] = -2.0 * self.xi * u2 * (self._BtW2 @ tau_d)
+    def _fill_linear(self, tau_d: np.ndarray, u: float) -> None:
+        """c = -2 xi u^2 B^T W^2 tau_d (P: :meth:`_fill_matrix` with G = B^T W^2 B)."""
+        self._c[:] = (-2.0 * self.xi * u * u) * (self._BtW2 @ tau_d)
 
     def allocate(self, tau_d, u: float) -> tuple[np.ndarray, AllocStatus]:
         """Fin angles (4,) rad for the desired moments tau_d = (K_d, M_d, N_d) (N m) at surge u (m/s)."""
@@ -489,35 +543,19 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         if tau.shape != (3,) or not (np.all(np.isfinite(tau)) and math.isfinite(u)):
             raise ValueError(f"tau_d must be 3 finite numbers and u finite, got tau_d={tau_d!r}, u={u!r}")
         tau = self.limit_demand(tau, u)
-        self._fill(tau, u)
-        self._solver.update(P=self._P, c=self._c)
-        status = self._solver.solve()
-        self.last_piqp_status = status
-        if status == piqp.PIQP_SOLVED:
-            # a new array (result.x is a view the next solve overwrites); box and stuck fins exact
-            fins = np.clip(self._solver.result.x, self._lower, self._upper)
-            if np.isfinite(fins).all():
-                return fins, AllocStatus.SOLVED
-        self.n_fallbacks += 1
-        fins = np.clip(self.allocate_unconstrained(tau, u), self._lower, self._upper)
-        return fins, AllocStatus.FALLBACK
+        self._fill_linear(tau, u)
+        y = self._solve(u)
+        if y is None:
+            fins = np.clip(self.allocate_unconstrained(tau, u), self._lower, self._upper)
+            return fins, AllocStatus.FALLBACK
+        return np.clip(y, self._lower, self._upper), AllocStatus.SOLVED  # box and stuck fins exact
 
-    def allocate_unconstrained(self, tau_d, u: float, regularised: bool = True) -> np.ndarray:
+    def allocate_unconstrained(self, tau_d, u: float) -> np.ndarray:
         """Closed-form minimiser without the box (regularised least squares); stuck fins held.
 
-        Free fins f: (xi u^4 B_f^T W^2 B_f + w I) d_f = xi u^2 B_f^T W^2 (tau_d - u^2 B_s d_s).
-        ``regularised=False`` uses w = 1 - xi (singular at xi = 1).
+        Free fins f: (xi u^4 B_f^T W^2 B_f + w I) d_f = xi u^2 B_f^T W^2 (tau_d - u^2 B_s d_s), the
+        stationary point of :meth:`_interior` (tau_d as given: no demand limit).
         """
         tau = np.asarray(tau_d, dtype=float).reshape(3)
-        u2 = u * u
-        w = self.weight_effort if regularised else 1.0 - self.xi
-        free = self._upper > self._lower
-        out = self._lower.copy()  # stuck fins at their angle
-        if not np.any(free):
-            return out
-        W2 = np.array([v * v for v in self._weights])
-        Bf = u2 * self.B[:, free]
-        rhs_tau = tau - u2 * (self.B[:, ~free] @ out[~free])
-        A = self.xi * (Bf.T * W2) @ Bf + w * np.eye(int(free.sum()))
-        out[free] = np.linalg.solve(A, self.xi * (Bf.T * W2) @ rhs_tau)
-        return out
+        self._fill_linear(tau, u)
+        return self._stationary(u)

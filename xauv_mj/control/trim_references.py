@@ -72,6 +72,6 @@ class TrimCentredAllocator(ThreeAxisFinAllocator):
         self.trim_fins = centre  # before the base class fills its first QP
         super().__init__(**kwargs)
 
-    def _fill(self, tau_d: np.ndarray, u: float) -> None:
-        super()._fill(tau_d, u)
+    def _fill_linear(self, tau_d: np.ndarray, u: float) -> None:
+        super()._fill_linear(tau_d, u)
         self._c -= 2.0 * self.weight_effort * self.trim_fins
