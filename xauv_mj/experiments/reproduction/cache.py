@@ -72,7 +72,9 @@ def save_log(path: pathlib.Path, log: Log, key: str, version: str) -> None:
     """Write ``log`` (named arrays) as .npz with its ``key`` and code ``version``, atomically."""
     buf = io.BytesIO()
     entry = np.array(json.dumps({"key": key, "version": version}))
-    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in log.items()}, **{_ENTRY: entry})
+    # Uncompressed: the main process saves every episode while the workers run, and compressing a
+    # 3.6 MB log took it 0.11 s for 23 % less disk (floats barely compress): 12 s of a cold run.
+    np.savez(buf, **{k: np.asarray(v) for k, v in log.items()}, **{_ENTRY: entry})
     atomic_write_bytes(path, buf.getvalue())
 
 
