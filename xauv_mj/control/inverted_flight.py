@@ -146,6 +146,28 @@ def inverted_references(
     return TrimReferences(roll, heading, True, result.summary(), fins)
 
 
+def virtual_policy(
+    controller: str = "proposed", *, scenario: Any, trajectory: Any, params: VehicleParams, **kwargs
+) -> ControllerPolicy:
+    """The free task's ControllerPolicy in the virtual (upright) frame of the inverted flight, on
+    the virtual vehicle (inverted_frame); its observations go through :func:`virtual_observation`.
+
+    The launch state is known (the vehicle is launched rolled over at it): the ESOs start at its
+    surge and heave, in the virtual frame, instead of at rest. ``kwargs``: ControllerPolicy's.
+    """
+    virtual = tuple(sorted(inverted_frame.stuck_fins(dict(scenario.stuck_fin_map)).items()))
+    u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
+    kwargs["options"] = {"u_hat0": u0, "w_hat0": -w0, **dict(kwargs.get("options") or {})}
+    return ControllerPolicy(
+        controller,
+        scenario=dataclasses.replace(scenario, stuck_fins=virtual),
+        trajectory=trajectory,
+        params=inverted_frame.params(params),
+        free=True,
+        **kwargs,
+    )
+
+
 class InvertedFlightPolicy:
     """A :class:`~xauv_mj.control.policy.ControllerPolicy` flown in the virtual upright frame.
 
@@ -205,7 +227,6 @@ class InvertedFlightPolicy:
         if trim_start:  # the launch trim's, blended to the level one (__call__)
             self.trim_references = inverted_references(stuck, speed, path_angle=launch_path_angle(trajectory))
         self._blend = trim_start and None not in (self.level_references.fins, self.trim_references.fins)
-        virtual = tuple(sorted(inverted_frame.stuck_fins(stuck).items()))
         self.steering = self.path_trims = None
         if roll_steering:
             axis_weights, lateral_gains = self._steer_with_roll(stuck, speed, axis_weights, lateral_gains)
@@ -213,16 +234,11 @@ class InvertedFlightPolicy:
             path_schedule = self.steering is not None or level_entry is not None
         if path_schedule and self.level_references.fins is not None:
             self.path_trims = PathTrims(lambda g: inverted_references(stuck, speed, path_angle=g), trajectory)
-        # The launch state is known (the vehicle is launched rolled over at it): the ESOs start at
-        # its surge and heave, in the virtual frame, instead of at rest.
-        u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
-        kwargs["options"] = {"u_hat0": u0, "w_hat0": -w0, **dict(kwargs.get("options") or {})}
-        self.inner = ControllerPolicy(
+        self.inner = virtual_policy(
             controller,
-            scenario=dataclasses.replace(scenario, stuck_fins=virtual),
+            scenario=scenario,
             trajectory=trajectory,
-            params=inverted_frame.params(params),
-            free=True,
+            params=params,
             lateral_hold=True,
             lateral_gains=lateral_gains,
             axis_weights=axis_weights,

@@ -12,9 +12,9 @@ value 4-10e-3 of [A - z I, B]); what fails is the decoupled design, one axis per
 physics. A state feedback on all of the state at once uses the two fins' two independent
 directions for the three modes together.
 
-:class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (the thrust of
-:class:`~xauv_mj.control.inverted_flight.InvertedFlightPolicy`: eq. (27)-(33) on the ESO's u, so the
-along-path error is the paper's) and replaces, for these pairs only, the pitch law, the lateral
+:class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (its thrust in the inverted
+flight's virtual frame, :func:`~xauv_mj.control.inverted_flight.virtual_policy`: eq. (27)-(33) on the
+ESO's u, so the along-path error is the paper's) and replaces, for these pairs only, the pitch law, the lateral
 hold and the allocator by an LQR on the deviation from the trim at the path angle of the
 reference (depth, lateral offset, attitude, velocities, rates), its fins added to the trim's. The
 velocities are not measured (the paper's premise): a steady-state Kalman filter on the same
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg
 
-from xauv_mj.control.inverted_flight import ENTRY_DURATION, InvertedFlightPolicy, entry_path
+from xauv_mj.control.inverted_flight import ENTRY_DURATION, entry_path, virtual_observation, virtual_policy
 from xauv_mj.control.path_trims import interpolated, path_angle, schedule_angles
 from xauv_mj.control.roll_steering import tie
 from xauv_mj.control.trajectory import Sinusoid, path_speed
@@ -125,11 +125,13 @@ class TiedPitchPolicy:
                 f"TiedPitchPolicy flies two stuck fins that tie the pitch to the roll, got {stuck!r}"
             )
         trajectory = Sinusoid() if trajectory is None else trajectory
-        self.outer = InvertedFlightPolicy(
-            scenario=scenario, trajectory=trajectory, params=params, level_entry=level_entry
+        self.path = entry_path(trajectory, scenario.initial_state[1], ENTRY_DURATION, level_entry)
+        # The paper's surge law, in the frame the inverted flight's runs in; its thrust does not
+        # depend on the fins, so its fin demands (not flown) need no lateral hold or trims.
+        self.outer = virtual_policy(
+            "proposed", scenario=scenario, trajectory=self.path, params=params, lateral_hold=False
         )
         self.name = "proposed+lqg"
-        self.path = entry_path(trajectory, scenario.initial_state[1], ENTRY_DURATION, level_entry)
         speed = path_speed(self.path)
         self.trims = TrimTable(stuck, speed, self.path, TrimSolver())
         A, B = linearization.linearize(self.trims.level, stuck)
@@ -165,7 +167,7 @@ class TiedPitchPolicy:
         """The action [thrust, fin1..fin4]: the paper's thrust, the trim's fins plus the LQR's."""
         obs = timestep.observation
         t = float(obs["time"])
-        thrust = float(self.outer(timestep)[0])
+        thrust = float(self.outer(timestep._replace(observation=virtual_observation(obs)))[0])
         row = self.trims.at(t)
         measured = np.array(
             [
