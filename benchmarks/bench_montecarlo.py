@@ -7,9 +7,10 @@ it prints the wall time, the steady rate (episodes a second between the first an
 finish, so without the workers' start-up: a fresh interpreter each, its imports and first
 episode) and the wall time 1,000 episodes take at that rate after that start-up. Run:
 
-    python benchmarks/bench_montecarlo.py [--episodes 40] [--jobs 1 2] [--task random_start]
+    python benchmarks/bench_montecarlo.py [--episodes 40] [--jobs 1 2] [--rounds 1] [--task random_start]
 
-``--episodes 1000 --jobs 2`` measures the target itself. Prints the figures; asserts nothing
+``--episodes 1000 --jobs 2`` measures the target itself; ``--rounds R`` runs the job counts in turn R
+times and prints the median speed-up, as this machine's speed drifts from minute to minute. Prints the figures; asserts nothing
 (timings depend on the machine and its load).
 """
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import tempfile
 import time
 
@@ -48,22 +50,28 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--task", default="random_start")
     parser.add_argument("--backend", default="local")
+    parser.add_argument(
+        "--rounds", type=int, default=1, help="repeat the job counts in turn (this machine's speed drifts)"
+    )
     args = parser.parse_args()
     print(f"cpus: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")
-    results = {}
-    for jobs in args.jobs:
-        # Different seeds for each run: nothing is cached, and the work per episode is alike.
-        r = throughput(args.task, args.episodes, jobs, args.backend, first_seed=1000 * jobs)
-        results[jobs] = r
-        print(
-            f"jobs {jobs}: {args.episodes} episodes in {r['wall']:.1f} s ({r['wall'] / args.episodes:.2f} s an "
-            f"episode); steady {1 / r['rate']:.3f} s an episode after {r['startup']:.1f} s of start-up; "
-            f"1,000 episodes: {r['1000'] / 60:.1f} min"
-        )
-    if 1 in results and 2 in results:
-        print(
-            f"speed-up of 2 jobs over 1, steady rates: {results[2]['rate'] / results[1]['rate']:.2f}x (target >= 1.8x)"
-        )
+    speedups = []
+    for k in range(args.rounds):
+        results = {}
+        for jobs in args.jobs:
+            # Different seeds for each run: nothing is cached, and the work per episode is alike.
+            seed = 1000 * jobs + 100_000 * k
+            r = results[jobs] = throughput(args.task, args.episodes, jobs, args.backend, first_seed=seed)
+            print(
+                f"jobs {jobs}: {args.episodes} episodes in {r['wall']:.1f} s ({r['wall'] / args.episodes:.2f} s "
+                f"an episode); steady {1 / r['rate']:.3f} s an episode after {r['startup']:.1f} s of "
+                f"start-up; 1,000 episodes: {r['1000'] / 60:.1f} min"
+            )
+        if 1 in results and 2 in results:
+            speedups.append(results[2]["rate"] / results[1]["rate"])
+            print(f"speed-up of 2 jobs over 1, steady rates: {speedups[-1]:.2f}x (target >= 1.8x)")
+    if len(speedups) > 1:
+        print(f"median speed-up over {len(speedups)} rounds: {statistics.median(speedups):.2f}x")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
