@@ -21,10 +21,11 @@ PATH = HERE / "reference_numbers.json"
 TASKS = ("nominal", "case2", "case5", "case8")
 PLANTS = ("mujoco", "mujoco-6dof", "paper")
 CONTROLLERS = ("pid", "proposed", "smc")
-SAMPLE_TIMES = (10.0, 50.0, 100.0, 150.0)  # s, as test_regression.py samples
+SAMPLE_TIMES = (10.0, 50.0, 100.0, 150.0)  # s, the times of the stored samples
 
 
-def _columns(log) -> dict[str, np.ndarray]:
+def flat_columns(log) -> dict[str, np.ndarray]:
+    """The log's columns, a 2-D one split into NAME_0, NAME_1, ... (the pins' names)."""
     out = {}
     for name, values in log.items():
         if getattr(values, "ndim", 1) == 2:
@@ -40,7 +41,7 @@ def record(task: str, controller: str, plant: str) -> dict:
     entry = {key: float(result.statistics[key]) for key in ("AVE", "MAX", "STDEV")}
     if controller != "proposed":
         return entry
-    columns = _columns(result.log)
+    columns = flat_columns(result.log)
     t = columns["t"]
     rows = [int(round(ts / (t[1] - t[0]))) for ts in SAMPLE_TIMES]
     entry["n_steps"] = int(result.log.n_steps)

@@ -20,39 +20,26 @@ Tolerances:
 
 import json
 import math
-import pathlib
 
 import pytest
+from record_reference_numbers import PATH, PLANTS, SAMPLE_TIMES, TASKS, flat_columns
 
 from xauv_mj.experiments import runner
 
-_REFERENCE = json.loads((pathlib.Path(__file__).parent / "reference_numbers.json").read_text())
-_SAMPLE_TIMES = (10.0, 50.0, 100.0, 150.0)  # s, the times of the stored samples
-_TASKS = ("nominal", "case2", "case5", "case8")
-_PLANTS = ("mujoco", "mujoco-6dof", "paper")
+_REFERENCE = json.loads(PATH.read_text())
 
 
-def _columns(log) -> dict:
-    out = {}
-    for name, values in log.items():
-        if getattr(values, "ndim", 1) == 2:
-            out.update({f"{name}_{j}": values[:, j] for j in range(values.shape[1])})
-        else:
-            out[name] = values
-    return out
-
-
-@pytest.mark.parametrize("plant", _PLANTS)
-@pytest.mark.parametrize("task", _TASKS)
+@pytest.mark.parametrize("plant", PLANTS)
+@pytest.mark.parametrize("task", TASKS)
 def test_proposed_controller_logs_are_unchanged(task, plant):
     ref = _REFERENCE[f"{task}/proposed/{plant}"]
     log = runner.run(task, "proposed", plant).log
     assert log.n_steps == ref["n_steps"]
-    columns = _columns(log)
+    columns = flat_columns(log)
     missing = sorted(set(ref["samples"]) - set(columns))
     assert not missing, f"columns no longer logged: {missing}"
     t = columns["t"]
-    rows = [int(round(ts / (t[1] - t[0]))) for ts in _SAMPLE_TIMES]
+    rows = [int(round(ts / (t[1] - t[0]))) for ts in SAMPLE_TIMES]
     bad = []
     for name, expected in ref["samples"].items():
         scale = ref["rms"][name]
@@ -63,8 +50,8 @@ def test_proposed_controller_logs_are_unchanged(task, plant):
     assert not bad, "\n".join(bad[:20])
 
 
-@pytest.mark.parametrize("plant", _PLANTS)
-@pytest.mark.parametrize("task", _TASKS)
+@pytest.mark.parametrize("plant", PLANTS)
+@pytest.mark.parametrize("task", TASKS)
 @pytest.mark.parametrize("controller", ["pid", "smc"])
 def test_baseline_statistics_are_unchanged(controller, task, plant):
     ref = _REFERENCE[f"{task}/{controller}/{plant}"]
