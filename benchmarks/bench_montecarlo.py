@@ -9,9 +9,9 @@ episode) and the wall time 1,000 episodes take at that rate after that start-up.
 
     python benchmarks/bench_montecarlo.py [--episodes 40] [--jobs 1 2] [--rounds 1] [--task random_start]
 
-``--episodes 1000 --jobs 2`` measures the target itself; ``--rounds R`` runs the job counts in turn R
-times and prints the median speed-up, as this machine's speed drifts from minute to minute. Prints the figures; asserts nothing
-(timings depend on the machine and its load).
+``--episodes 1000 --jobs 2`` measures the target itself; ``--rounds R`` runs the job counts in turn
+R times and prints the median speed-up, as this machine's speed drifts from minute to minute.
+Prints the figures; asserts nothing (timings depend on the machine and its load).
 """
 
 from __future__ import annotations
@@ -63,8 +63,8 @@ def main() -> None:
             seed = 1000 * jobs + 100_000 * k
             r = results[jobs] = throughput(args.task, args.episodes, jobs, args.backend, first_seed=seed)
             print(
-                f"jobs {jobs}: {args.episodes} episodes in {r['wall']:.1f} s ({r['wall'] / args.episodes:.2f} s "
-                f"an episode); steady {1 / r['rate']:.3f} s an episode after {r['startup']:.1f} s of "
+                f"jobs {jobs}: {args.episodes} episodes in {r['wall']:.1f} s "
+                f"({r['wall'] / args.episodes:.2f} s an episode); steady {1 / r['rate']:.3f} s an episode after {r['startup']:.1f} s of "
                 f"start-up; 1,000 episodes: {r['1000'] / 60:.1f} min"
             )
         if 1 in results and 2 in results:

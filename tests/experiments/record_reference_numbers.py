@@ -74,7 +74,7 @@ def main() -> None:
                 new[key] = record(task, controller, plant)
                 print(f"{key:32s} largest change {change(new[key], old[key]):.2e}", flush=True)
     if args.write:
-        PATH.write_text(json.dumps(dict(sorted(new.items())), indent=0) + "\n")
+        PATH.write_text(json.dumps(new, indent=0, sort_keys=True) + "\n")
         print(f"wrote {PATH}")
 
 

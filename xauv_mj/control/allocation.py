@@ -39,7 +39,7 @@ from xauv_mj.vehicle.params import FinGeometry, VehicleParams
 class AllocStatus(enum.IntEnum):
     """Outcome of one allocation."""
 
-    SOLVED = 0  # PIQP returned PIQP_SOLVED and a finite point
+    SOLVED = 0  # the QP's solution: in closed form (no bound binds) or PIQP_SOLVED with a finite point
     FALLBACK = 1  # PIQP failed; the exact one-axis solution was returned instead
 
 
@@ -188,10 +188,13 @@ class _BoxAllocator:
         self._box_lo = np.where(free, lo, -np.inf)  # the stuck fins are set, not checked
         self._box_hi = np.where(free, hi, np.inf)
 
+    def _curvature(self, u: float) -> float:
+        """2 xi u^4, G's factor in P = 2 (xi u^4 G + w I)."""
+        return 2.0 * self.xi * u**4
+
     def _fill_matrix(self, u: float) -> None:
         """P = 2 (xi u^4 G + w I)."""
-        u2 = u * u
-        self._P[:] = (2.0 * self.xi * u2 * u2) * self._G
+        self._P[:] = self._curvature(u) * self._G
         self._P.flat[:: N_FINS + 1] += 2.0 * self.weight_effort
 
     def _stationary(self, u: float) -> np.ndarray:
@@ -200,7 +203,7 @@ class _BoxAllocator:
         It solves 2 (xi u^4 G_ff + w I) y_f = -(c_f + 2 xi u^4 G_fs y_s), here through the
         eigenvectors of G_ff (:meth:`_prepare_interior`). Not clipped to the box.
         """
-        k = 2.0 * self.xi * u**4
+        k = self._curvature(u)
         modes = (self._Vt_free @ (self._c + k * self._G_stuck)) / (k * self._lam + 2.0 * self.weight_effort)
         return self._y_stuck - self._V @ modes
 
@@ -322,7 +325,7 @@ class FinAllocator(_BoxAllocator):
 
     # solving -------------------------------------------------------------------------------
     def _fill_linear(self, tau_qd: float, u: float) -> None:
-        """c = -2 xi tau_qd b in solver units, b = u^2 M_uud (P: :meth:`_fill_matrix` with G = b b^T / u^4)."""
+        """c = -2 xi tau_qd b in solver units, b = u^2 M_uud (P: :meth:`_fill_matrix`, G = b b^T / u^4)."""
         self._c[:] = (-2.0 * self.xi * tau_qd * u * u) * self._Ms
 
     def b(self, u: float) -> np.ndarray:
@@ -554,8 +557,12 @@ class ThreeAxisFinAllocator(_BoxAllocator):
         """Closed-form minimiser without the box (regularised least squares); stuck fins held.
 
         Free fins f: (xi u^4 B_f^T W^2 B_f + w I) d_f = xi u^2 B_f^T W^2 (tau_d - u^2 B_s d_s), the
-        stationary point of :meth:`_interior` (tau_d as given: no demand limit).
+        stationary point of :meth:`_interior` (tau_d as given: no demand limit). A subclass's
+        linear term counts too: TrimCentredAllocator adds w delta_trim on the right.
         """
         tau = np.asarray(tau_d, dtype=float).reshape(3)
         self._fill_linear(tau, u)
-        return self._stationary(u)
+        fins = self._stationary(u)
+        stuck = self._upper == self._lower
+        fins[stuck] = self._lower[stuck]  # exactly, not to rounding
+        return fins

@@ -12,10 +12,10 @@ value 4-10e-3 of [A - z I, B]); what fails is the decoupled design, one axis per
 physics. A state feedback on all of the state at once uses the two fins' two independent
 directions for the three modes together.
 
-:class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (its thrust in the inverted
-flight's virtual frame, :func:`~xauv_mj.control.inverted_flight.virtual_policy`: eq. (27)-(33) on the
-ESO's u, so the along-path error is the paper's) and replaces, for these pairs only, the pitch law, the lateral
-hold and the allocator by an LQR on the deviation from the trim at the path angle of the
+:class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (its thrust in the
+inverted flight's virtual frame, :func:`~xauv_mj.control.inverted_flight.virtual_policy`: eq.
+(27)-(33) on the ESO's u, so the along-path error is the paper's) and replaces, for these pairs
+only, the pitch law, the lateral hold and the allocator by an LQR on the deviation from the trim at the path angle of the
 reference (depth, lateral offset, attitude, velocities, rates), its fins added to the trim's. The
 velocities are not measured (the paper's premise): a steady-state Kalman filter on the same
 linear model estimates u, v, w from the measured position, attitude and rates, with the thrust
