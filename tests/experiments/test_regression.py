@@ -15,7 +15,8 @@ Tolerances:
   RMS (a column that crosses zero has no relative scale of its own). Reordered floating-point sums
   differ by an ulp; the closed loop contracts, so such differences stay far below 1e-9 over 150 s.
 - PID and SMC: their statistics within 0.1 %. SMC's sign function switches on differences of an
-  ulp, so its samples may part while its statistics may not.
+  ulp, so its samples may part while its statistics may not; that holds for reordered sums (an
+  ulp), not for a change of the computed function: the allocation's 1e-8 moved them by 1.4 %.
 """
 
 import json
