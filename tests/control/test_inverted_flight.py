@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from xauv_mj.control.controllers import ControlOptions
 from xauv_mj.control.inverted_flight import (
     InvertedFlightPolicy,
     flight_policy,
@@ -68,6 +69,16 @@ def _env(name, time_limit, **kwargs):
 def test_flight_policy_flies_inverted_only_from_a_start_rolled_over():
     assert isinstance(flight_policy(_env("case7", 1.0, initial_roll=math.pi)), InvertedFlightPolicy)
     assert isinstance(flight_policy(_env("case7", 1.0), trim_schedule=True), ControllerPolicy)
+
+
+def test_options_are_a_mapping_whose_fields_win_over_the_launch():
+    env = _env("case7", 1.0, initial_roll=math.pi)
+    policy = InvertedFlightPolicy.for_environment(env, options={"u_hat0": 0.25})
+    options = policy.inner.controller.options
+    assert options.u_hat0 == 0.25  # given
+    assert options.w_hat0 == -SCENARIOS["case7"].initial_state[4]  # the launch's, in the virtual frame
+    with pytest.raises(ValueError, match="mapping of ControlOptions fields"):
+        InvertedFlightPolicy.for_environment(env, options=ControlOptions())
 
 
 @pytest.mark.parametrize("name", ["case5", "case7"])

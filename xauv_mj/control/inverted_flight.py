@@ -153,11 +153,17 @@ def virtual_policy(
     the virtual vehicle (inverted_frame); its observations go through :func:`virtual_observation`.
 
     The launch state is known (the vehicle is launched rolled over at it): the ESOs start at its
-    surge and heave, in the virtual frame, instead of at rest. ``kwargs``: ControllerPolicy's.
+    surge and heave, in the virtual frame, instead of at rest. ``kwargs``: ControllerPolicy's, with
+    ``options`` a mapping of ControlOptions fields (those it names win over the launch's ESO start).
     """
     virtual = tuple(sorted(inverted_frame.stuck_fins(dict(scenario.stuck_fin_map)).items()))
     u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
-    kwargs["options"] = {"u_hat0": u0, "w_hat0": -w0, **dict(kwargs.get("options") or {})}
+    options = kwargs.get("options") or {}
+    if not isinstance(options, Mapping):  # a ControlOptions would hide which fields it sets
+        raise ValueError(
+            f"inverted flight takes options as a mapping of ControlOptions fields, got {options!r}"
+        )
+    kwargs["options"] = {"u_hat0": u0, "w_hat0": -w0, **options}
     return ControllerPolicy(
         controller,
         scenario=dataclasses.replace(scenario, stuck_fins=virtual),
