@@ -133,11 +133,9 @@ def time_steps(rec: dict, repeats: int) -> dict:
 
 
 def _piqp_solve(alloc: FinAllocator, tau_qd: float, u: float) -> None:
-    """The allocator's PIQP path alone (fill, update, solve), as it runs where a bound binds."""
+    """The allocator's PIQP path alone, as it runs where a bound binds."""
     alloc._fill_linear(tau_qd, u)
-    alloc._fill_matrix(u)
-    alloc._solver.update(P=alloc._P, c=alloc._c)
-    alloc._solver.solve()
+    alloc._solve_piqp(u)
 
 
 def time_allocation(pairs: list, repeats: int) -> dict:

@@ -223,8 +223,11 @@ class _BoxAllocator:
         if PIQP fails (status not PIQP_SOLVED, or a non-finite point). Not clipped to the box."""
         y = self._interior(u)
         self.last_piqp_status = None  # None: the closed form, PIQP not called
-        if y is not None:
-            return y
+        return y if y is not None else self._solve_piqp(u)
+
+    def _solve_piqp(self, u: float) -> np.ndarray | None:
+        """PIQP's solution in solver units (c filled), or None if it fails (status not PIQP_SOLVED,
+        or a non-finite point)."""
         self._fill_matrix(u)
         self._solver.update(P=self._P, c=self._c)
         self.last_piqp_status = self._solver.solve()

@@ -156,7 +156,7 @@ def virtual_policy(
     surge and heave, in the virtual frame, instead of at rest. ``kwargs``: ControllerPolicy's, with
     ``options`` a mapping of ControlOptions fields (those it names win over the launch's ESO start).
     """
-    virtual = tuple(sorted(inverted_frame.stuck_fins(dict(scenario.stuck_fin_map)).items()))
+    virtual = tuple(sorted(inverted_frame.stuck_fins(scenario.stuck_fin_map).items()))
     u0, w0 = scenario.initial_state[3], scenario.initial_state[4]
     options = kwargs.get("options") or {}
     if not isinstance(options, Mapping):  # a ControlOptions would hide which fields it sets

@@ -15,8 +15,9 @@ directions for the three modes together.
 :class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (its thrust in the
 inverted flight's virtual frame, :func:`~xauv_mj.control.inverted_flight.virtual_policy`: eq.
 (27)-(33) on the ESO's u, so the along-path error is the paper's) and replaces, for these pairs
-only, the pitch law, the lateral hold and the allocator by an LQR on the deviation from the trim at the path angle of the
-reference (depth, lateral offset, attitude, velocities, rates), its fins added to the trim's. The
+only, the pitch law, the lateral hold and the allocator by an LQR on the deviation from the trim
+at the path angle of the reference (depth, lateral offset, attitude, velocities, rates), its fins
+added to the trim's. The
 velocities are not measured (the paper's premise): a steady-state Kalman filter on the same
 linear model estimates u, v, w from the measured position, attitude and rates, with the thrust
 command and the measured fin angles as its inputs.
@@ -126,8 +127,8 @@ class TiedPitchPolicy:
             )
         trajectory = Sinusoid() if trajectory is None else trajectory
         self.path = entry_path(trajectory, scenario.initial_state[1], ENTRY_DURATION, level_entry)
-        # The paper's surge law, in the frame the inverted flight's runs in; its thrust does not
-        # depend on the fins, so its fin demands (not flown) need no lateral hold or trims.
+        # The paper's surge law in the inverted flight's virtual frame; its thrust does not depend
+        # on the fins, so its fin demands (not flown) need no lateral hold or trims.
         self.outer = virtual_policy(
             "proposed", scenario=scenario, trajectory=self.path, params=params, lateral_hold=False
         )
