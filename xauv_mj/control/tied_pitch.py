@@ -79,8 +79,8 @@ def kalman_gain(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 class TrimTable:
     """The inverted trims of a stuck set at :data:`~xauv_mj.control.path_trims.N_ANGLES` path angles
-    over the path's range (path_trims.schedule_angles), their (roll, pitch, heading, fins, thrust, alpha, beta) interpolated
-    on the path angle of the reference."""
+    over the path's range (path_trims.schedule_angles), their (roll, pitch, heading, fins, thrust,
+    alpha, beta) interpolated on the path angle of the reference."""
 
     def __init__(self, stuck: Mapping[int, float], speed: float, trajectory, solver: TrimSolver):
         self.trajectory = trajectory
