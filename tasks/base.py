@@ -30,8 +30,8 @@ and limits the fin servos' slew rate. ``faults`` are :class:`xauv_mj.vehicle.fau
 strike during the run; ``dvl_outages`` are the (start, end) s intervals without a DVL.
 
 Actions: ``[thrust (N), fin1, fin2, fin3, fin4 (rad)]`` bounded by Remark 1's limits (the MJCF
-ctrlrange). The reward is ``rewards.tolerance`` of the position error: 1 within 5 cm, 0.1 at one
-hull length.
+ctrlrange). The reward is dm_control's gaussian ``rewards.tolerance`` of the position error (as
+:mod:`xauv_mj.tasks.reward_kernel` computes it): 1 within 5 cm, 0.1 at one hull length.
 """
 
 from __future__ import annotations
@@ -42,13 +42,13 @@ from typing import Any
 
 import numpy as np
 from dm_control.rl import control
-from dm_control.utils import rewards
 from dm_env import specs
 
 from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.errors import ACTION_NAMES
 from xauv_mj.sensors.presets import sensor_preset
 from xauv_mj.sensors.suite import SensorSuite
+from xauv_mj.tasks.reward_kernel import GaussianTolerance
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
 from xauv_mj.vehicle.faults import ActuatorFaults, Fault
@@ -56,9 +56,8 @@ from xauv_mj.vehicle.params import HullGeometry, VehicleParams
 from xauv_mj.vehicle.uncertainty import Uncertainty
 
 CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
-_REWARD_BOUND = 0.05  # (Meters) full reward inside this position error
-_REWARD_MARGIN = HullGeometry().length  # (Meters) reward falls to 0.1 one hull length further out
-_REWARD_VALUE_AT_MARGIN = 0.1
+# (Meters) full reward within 5 cm of the reference, 0.1 one hull length further out.
+_REWARD = GaussianTolerance(lower=0.0, upper=0.05, margin=HullGeometry().length, value_at_margin=0.1)
 _DEG = math.pi / 180.0
 
 
@@ -247,11 +246,5 @@ class TrackingTask(control.Task):
         return math.hypot(*self.tracking_error(physics))
 
     def get_reward(self, physics) -> float:
-        """``rewards.tolerance`` of the position error: 1 inside _REWARD_BOUND, 0.1 one margin beyond."""
-        return rewards.tolerance(
-            self.position_error(physics),
-            bounds=(0.0, _REWARD_BOUND),
-            margin=_REWARD_MARGIN,
-            sigmoid="gaussian",
-            value_at_margin=_REWARD_VALUE_AT_MARGIN,
-        )
+        """dm_control's gaussian ``rewards.tolerance`` of the position error (``_REWARD``)."""
+        return _REWARD(self.position_error(physics))

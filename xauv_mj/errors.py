@@ -17,12 +17,22 @@ class DivergenceError(PhysicsError):
     """A simulation left the finite numbers; raised instead of returning NaN."""
 
 
+def all_finite(values: np.ndarray) -> bool:
+    """True if every entry of the float array ``values`` is finite.
+
+    On Python floats: for the four or five entries of a measurement or an action this costs
+    0.25 us against 1.6 us for np.isfinite(values).all(); the controller's and the action's
+    checks run in every control step (README.md, "Monte Carlo throughput").
+    """
+    return all(map(math.isfinite, values.ravel().tolist()))
+
+
 def check_finite(name: str, value) -> None:
     """Raise ValueError naming ``name`` and the value if any entry of ``value`` is not finite."""
     if isinstance(value, (int, float)):
         ok = math.isfinite(value)
     else:
-        ok = bool(np.isfinite(np.asarray(value, dtype=float)).all())
+        ok = all_finite(np.asarray(value, dtype=float))
     if not ok:
         raise ValueError(f"{name} must be finite, got {value!r}")
 
@@ -111,8 +121,7 @@ def check_action(action) -> np.ndarray:
         raise ValueError(f"action must be 5 numbers [thrust, fin1..fin4], got {action!r}") from None
     if a.shape != (len(ACTION_NAMES),):
         raise ValueError(f"action must have shape (5,) [thrust, fin1..fin4], got shape {a.shape}: {action!r}")
-    finite = np.isfinite(a)
-    if not finite.all():
-        i = int(np.argmin(finite))
+    if not all_finite(a):
+        i = int(np.argmin(np.isfinite(a)))
         raise ValueError(f"action {ACTION_NAMES[i]} must be finite, got {a[i]!r} in {a.tolist()!r}")
     return a

@@ -185,8 +185,8 @@ class _BoxAllocator:
         # the stuck entries of c drop out.
         self._lam, V = np.linalg.eigh(self._G * np.outer(free, free))
         self._V, self._Vt_free = V, np.ascontiguousarray(V.T * free)
-        self._box_lo = np.where(free, lo, -np.inf)  # the stuck fins are set, not checked
-        self._box_hi = np.where(free, hi, np.inf)
+        # (lower, upper) per fin as floats; the stuck fins are set, not checked.
+        self._box = tuple(zip(np.where(free, lo, -np.inf).tolist(), np.where(free, hi, np.inf).tolist()))
 
     def _curvature(self, u: float) -> float:
         """2 xi u^4, G's factor in P = 2 (xi u^4 G + w I)."""
@@ -214,7 +214,9 @@ class _BoxAllocator:
         convexity it is the minimiser: PIQP is needed only where a bound binds (docs/allocation.md).
         """
         y = self._stationary(u)
-        if (y >= self._box_lo).all() and (y <= self._box_hi).all():
+        # On Python floats: numpy's two comparisons and two all() cost 3.3 us a step against
+        # 0.7 us, 1.7 % of a planar closed-loop episode (README.md, "Monte Carlo throughput").
+        if all(lo <= v <= hi for (lo, hi), v in zip(self._box, y.tolist())):
             return y
         return None
 
