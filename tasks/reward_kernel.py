@@ -4,7 +4,7 @@
 form; :class:`GaussianTolerance` computes the same value with ``math`` on a Python float, where
 the readable form makes a dozen numpy calls on 0-d arrays. Every control step of every task
 computes the reward, and there the readable form cost 9-10 % of a planar closed-loop episode
-(1.37 -> 1.24 s an episode, interleaved runs: README.md, "Monte Carlo throughput").
+(measured A/B, the reward swapped alone: README.md, "Monte Carlo throughput").
 tests/tasks/test_reward_kernel.py holds the two equal within one ulp (np.exp against libm's exp).
 """
 

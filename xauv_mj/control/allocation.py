@@ -214,8 +214,9 @@ class _BoxAllocator:
         convexity it is the minimiser: PIQP is needed only where a bound binds (docs/allocation.md).
         """
         y = self._stationary(u)
-        # On Python floats: numpy's two comparisons and two all() cost 3.3 us a step against
-        # 0.7 us, 1.7 % of a planar closed-loop episode (README.md, "Monte Carlo throughput").
+        # On Python floats: numpy's two comparisons and two all() cost 3.3 us a step against 0.7;
+        # with the per-step finite checks (errors.all_finite) 6-7 % of a planar closed-loop
+        # episode, measured A/B (README.md, "Monte Carlo throughput").
         if all(lo <= v <= hi for (lo, hi), v in zip(self._box, y.tolist())):
             return y
         return None
