@@ -16,8 +16,8 @@ import math
 
 @dataclasses.dataclass(frozen=True)
 class GaussianTolerance:
-    """1 inside ``bounds`` (lower, upper), falling as a gaussian to ``value_at_margin`` at one
-    ``margin`` (same unit as the bounds) beyond the nearer bound: rewards.tolerance's gaussian."""
+    """1 from ``lower`` to ``upper``, falling as a gaussian to ``value_at_margin`` at one
+    ``margin`` (the bounds' unit) beyond the nearer bound: rewards.tolerance's gaussian sigmoid."""
 
     lower: float
     upper: float
