@@ -5,7 +5,8 @@ form; :class:`GaussianTolerance` computes the same value with ``math`` on a Pyth
 the readable form makes a dozen numpy calls on 0-d arrays. Every control step of every task
 computes the reward, and there the readable form cost 9-10 % of a planar closed-loop episode
 (measured A/B, the reward swapped alone: README.md, "Monte Carlo throughput").
-tests/tasks/test_reward_kernel.py holds the two equal within one ulp (np.exp against libm's exp).
+tests/tasks/test_reward_kernel.py holds the two equal to rounding: the few ulps by which numpy's
+and libm's exp and log may differ.
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ class GaussianTolerance:
     value_at_margin: float = 0.1
 
     def __post_init__(self):
-        # The checks rewards.tolerance makes, with the offending value named.
+        # rewards.tolerance's checks, with the offending value named; margin 0 (its hard 0/1
+        # step, not a gaussian) is refused.
         if not self.lower <= self.upper:
             raise ValueError(f"lower bound {self.lower!r} must be <= upper bound {self.upper!r}")
         if not self.margin > 0.0:

@@ -7,10 +7,12 @@ import pytest
 from dm_control.utils import rewards
 
 from xauv_mj.tasks.reward_kernel import GaussianTolerance
+from xauv_mj.vehicle.params import HullGeometry
 
 
 @pytest.mark.parametrize("bounds", [(0.0, 0.05), (-1.0, 2.0), (0.3, 0.3)])
-@pytest.mark.parametrize("margin, value_at_margin", [(1.6, 0.1), (0.2, 0.5), (10.0, 1e-6)])
+# The task's own margin (one hull length) and value, then others.
+@pytest.mark.parametrize("margin, value_at_margin", [(HullGeometry().length, 0.1), (0.2, 0.5), (10.0, 1e-6)])
 def test_kernel_equals_rewards_tolerance(bounds, margin, value_at_margin):
     kernel = GaussianTolerance(*bounds, margin=margin, value_at_margin=value_at_margin)
     rng = np.random.default_rng(0)
@@ -30,6 +32,17 @@ def test_kernel_equals_rewards_tolerance(bounds, margin, value_at_margin):
         exponent = math.log(expected) if expected > 0.0 else -745.0
         assert kernel(x) == pytest.approx(expected, rel=4.5e-16 * (1.0 + abs(exponent)), abs=1e-300)
         assert abs(kernel(x) - expected) <= 4.5e-16
+
+
+def test_kernel_follows_rewards_tolerance_at_infinite_and_nan_errors():
+    kernel = GaussianTolerance(0.0, 0.05, margin=1.6, value_at_margin=0.1)
+    for x in (math.inf, -math.inf):
+        assert kernel(x) == 0.0 == rewards.tolerance(x, bounds=(0.0, 0.05), margin=1.6)
+    assert math.isnan(kernel(math.nan)) and math.isnan(
+        rewards.tolerance(math.nan, bounds=(0.0, 0.05), margin=1.6)
+    )
+    unbounded = GaussianTolerance(0.0, math.inf, margin=1.6)
+    assert unbounded(1e300) == 1.0 == rewards.tolerance(1e300, bounds=(0.0, math.inf), margin=1.6)
 
 
 def test_kernel_gives_its_value_at_one_margin_and_one_inside():

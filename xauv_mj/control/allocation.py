@@ -217,7 +217,7 @@ class _BoxAllocator:
         # On Python floats: numpy's two comparisons and two all() cost 3.3 us a step against 0.7;
         # with the per-step finite checks (errors.all_finite) 6-7 % of a planar closed-loop
         # episode, measured A/B (README.md, "Monte Carlo throughput").
-        if all(lo <= v <= hi for (lo, hi), v in zip(self._box, y.tolist())):
+        if all(lo <= v <= hi for (lo, hi), v in zip(self._box, y.tolist(), strict=True)):
             return y
         return None
 
