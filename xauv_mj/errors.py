@@ -20,9 +20,9 @@ class DivergenceError(PhysicsError):
 def all_finite(values: np.ndarray) -> bool:
     """True if every entry of the float array ``values`` is finite (np.isfinite(values).all())."""
     # On Python floats: for the four or five entries of a measurement or an action this costs
-    # 0.25 us against 1.6 us for numpy's form. These checks run in every control step; with the
-    # allocator's box test on floats (control/allocation.py) they saved 6-7 % of a planar
-    # closed-loop episode, measured A/B (README.md, "Monte Carlo throughput").
+    # 0.25 us against 1.6 us for numpy's form. These checks run in every control step: with
+    # numpy's form in their place a planar closed-loop episode took 6-10 % longer, measured A/B
+    # (README.md, "Monte Carlo throughput").
     return all(map(math.isfinite, values.ravel().tolist()))
 
 

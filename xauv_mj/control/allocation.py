@@ -16,7 +16,8 @@ Choices, each tested in tests/control/test_allocation.py (the solver facts: docs
   ``reg`` (w = max(1 - xi, reg), reg = 1e-3), which returns the minimum-norm minimiser to within
   reg / |b|^2 relative (5e-5 at u = 1 m/s).
 - Where no free fin's bound binds, the QP's solution is its stationary point over the free fins,
-  in closed form (:meth:`_BoxAllocator._interior`); PIQP solves the steps where a bound binds.
+  in closed form (each allocator's ``_interior``: d_f = kappa b_f for one axis, the eigenvectors of
+  the free block for three); PIQP solves the steps where a bound binds.
 - After every PIQP solve the status is checked; anything but PIQP_SOLVED, or a non-finite result,
   falls back to the exact one-axis solution (:func:`exact_allocation`). The result is copied out
   of solver memory, clipped to the box, and stuck fins are set exactly.
@@ -132,8 +133,9 @@ def _check_box(b, lower, upper) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 class _BoxAllocator:
     """What both fin allocators share: the fin box, stuck fins as equal bounds, the effort floor, the
-    QP's matrix P = 2 (xi u^4 G + w I) (G per allocator, in solver units), its closed-form interior
-    solution, and one PIQP DenseSolver set up once."""
+    QP's matrix P = 2 (xi u^4 G + w I) (G per allocator, in solver units) and one PIQP DenseSolver
+    set up once. Each allocator solves the interior in closed form; ``_prepare_interior`` readies
+    that after the bounds change."""
 
     def _init_box(self, fin_max: float, reg: float) -> None:
         if not (math.isfinite(fin_max) and fin_max > 0.0):
@@ -174,20 +176,6 @@ class _BoxAllocator:
             self._upper[k - 1] = a
         self._stuck = dict(stuck)
 
-    def _prepare_interior(self) -> None:
-        """Factor the free fins' block of G for :meth:`_interior`; after the bounds or G change."""
-        lo, hi = self._solver_bounds()
-        free = self._upper > self._lower
-        self._y_stuck = np.where(free, 0.0, lo)
-        self._G_stuck = np.where(free, self._G @ self._y_stuck, 0.0)  # G_fs y_s on the free rows
-        # G with the stuck rows and columns zeroed: V diag(1 / (xi u^4 lam + w)) V^T is then block
-        # diagonal, (xi u^4 G_ff + w I)^-1 on the free fins; V^T's stuck columns are zeroed so that
-        # the stuck entries of c drop out.
-        self._lam, V = np.linalg.eigh(self._G * np.outer(free, free))
-        self._V, self._Vt_free = V, np.ascontiguousarray(V.T * free)
-        # (lower, upper) per fin as floats; the stuck fins are set, not checked.
-        self._box = tuple(zip(np.where(free, lo, -np.inf).tolist(), np.where(free, hi, np.inf).tolist()))
-
     def _curvature(self, u: float) -> float:
         """2 xi u^4, G's factor in P = 2 (xi u^4 G + w I)."""
         return 2.0 * self.xi * u**4
@@ -196,37 +184,6 @@ class _BoxAllocator:
         """P = 2 (xi u^4 G + w I)."""
         self._P[:] = self._curvature(u) * self._G
         self._P.flat[:: N_FINS + 1] += 2.0 * self.weight_effort
-
-    def _stationary(self, u: float) -> np.ndarray:
-        """The QP's stationary point over the free fins, stuck fins held (solver units; c filled).
-
-        It solves 2 (xi u^4 G_ff + w I) y_f = -(c_f + 2 xi u^4 G_fs y_s), here through the
-        eigenvectors of G_ff (:meth:`_prepare_interior`). Not clipped to the box.
-        """
-        k = self._curvature(u)
-        modes = (self._Vt_free @ (self._c + k * self._G_stuck)) / (k * self._lam + 2.0 * self.weight_effort)
-        return self._y_stuck - self._V @ modes
-
-    def _interior(self, u: float) -> np.ndarray | None:
-        """The QP's solution (solver units) if no free fin's bound binds, else None; c filled.
-
-        Inside the box the stationary point meets the KKT conditions with zero multipliers, so by
-        convexity it is the minimiser: PIQP is needed only where a bound binds (docs/allocation.md).
-        """
-        y = self._stationary(u)
-        # On Python floats: numpy's two comparisons and two all() cost 3.3 us a step against 0.7;
-        # with the per-step finite checks (errors.all_finite) 6-7 % of a planar closed-loop
-        # episode, measured A/B (README.md, "Monte Carlo throughput").
-        if all(lo <= v <= hi for (lo, hi), v in zip(self._box, y.tolist(), strict=True)):
-            return y
-        return None
-
-    def _solve(self, u: float) -> np.ndarray | None:
-        """The QP's solution in solver units (c filled): closed form if interior, else PIQP's; None
-        if PIQP fails (status not PIQP_SOLVED, or a non-finite point). Not clipped to the box."""
-        y = self._interior(u)
-        self.last_piqp_status = None  # None: the closed form, PIQP not called
-        return y if y is not None else self._solve_piqp(u)
 
     def _solve_piqp(self, u: float) -> np.ndarray | None:
         """PIQP's solution in solver units (c filled), or None if it fails (status not PIQP_SOLVED,
@@ -338,12 +295,43 @@ class FinAllocator(_BoxAllocator):
         """Torque row b = u^2 M_uud (N m/rad) at surge speed u."""
         return (u * u) * self._M
 
+    def _prepare_interior(self) -> None:
+        """The free fins' row of M_uud and the stuck fins' angles for :meth:`_interior` (after the
+        bounds change)."""
+        free = self._upper > self._lower
+        self._M_free = np.where(free, self._M, 0.0)
+        self._M_free_norm2 = float(self._M_free @ self._M_free)
+        self._M_free_largest = float(np.abs(self._M_free).max())
+        self._held = np.where(free, 0.0, self._lower)  # the stuck angles, 0 on the free fins
+        self._held_moment = float(self._M @ self._held)  # per unit u^2, N m s^2/m^2
+
+    def _interior(self, tau_qd: float, u: float) -> np.ndarray | None:
+        """Eq. (39)'s minimiser (rad) if no free fin's bound binds, else None.
+
+        With the stuck fins s held, the free fins' stationary point is d_f = kappa b_f with
+        kappa = xi (tau_qd - b_s d_s) / (w' + xi |b_f|^2), b = u^2 M_uud and w' the effort weight
+        per rad^2 (w in radians, w / 57.3^2 with units="deg"). Inside the box it meets the KKT
+        conditions with zero multipliers, so by convexity it is the minimiser: PIQP is needed only
+        where a bound binds (docs/allocation.md). The stuck fins come out exactly at their angles.
+        """
+        u2 = u * u
+        w_rad = self.weight_effort / (self._scale * self._scale)
+        kappa = self.xi * (tau_qd - u2 * self._held_moment) / (w_rad + self.xi * u2 * u2 * self._M_free_norm2)
+        gain = kappa * u2  # d_f = gain M_f
+        if not abs(gain) * self._M_free_largest <= self.fin_max:  # NaN (u^4 overflowing) too
+            return None
+        return self._held + gain * self._M_free
+
     def allocate(self, tau_qd: float, u: float) -> tuple[np.ndarray, AllocStatus]:
         """Fin angles (4,) rad for the desired pitch moment tau_qd (N m) at surge speed u (m/s)."""
         if not (math.isfinite(tau_qd) and math.isfinite(u)):
             raise ValueError(f"tau_qd and u must be finite, got tau_qd={tau_qd!r}, u={u!r}")
+        self.last_piqp_status = None  # None: the closed form, PIQP not called
+        fins = self._interior(tau_qd, u)
+        if fins is not None:
+            return fins, AllocStatus.SOLVED
         self._fill_linear(tau_qd, u)
-        y = self._solve(u)
+        y = self._solve_piqp(u)
         if y is None:
             return self.allocate_exact(tau_qd, u), AllocStatus.FALLBACK
         # clipped to the box so that the bounds and stuck fins (lower = upper) are exact
@@ -454,7 +442,7 @@ class ThreeAxisFinAllocator(_BoxAllocator):
     Solves  min_delta  xi |W (u^2 B delta - tau_d)|^2 + w |delta|^2,  |delta_i| <= fin_max,
     with B = :func:`fin_moment_matrix` (3 x 4, rows K, M, N), W = diag(w_K, w_M, w_N) and
     w = max(1 - xi, reg), as the box QP  P = 2 (xi u^4 B^T W^2 B + w I),
-    c = -2 xi u^2 B^T W^2 tau_d: in closed form where no bound binds (:meth:`_BoxAllocator._interior`),
+    c = -2 xi u^2 B^T W^2 tau_d: in closed form where no bound binds (:meth:`_interior`),
     else on a PIQP DenseSolver set up once and updated every step.
     With W = diag(0, 1, 0) and Table 1's M row this is exactly :class:`FinAllocator`.
 
@@ -545,6 +533,48 @@ class ThreeAxisFinAllocator(_BoxAllocator):
     def _fill_linear(self, tau_d: np.ndarray, u: float) -> None:
         """c = -2 xi u^2 B^T W^2 tau_d (P: :meth:`_fill_matrix` with G = B^T W^2 B)."""
         self._c[:] = (-2.0 * self.xi * u * u) * (self._BtW2 @ tau_d)
+
+    def _prepare_interior(self) -> None:
+        """Factor the free fins' block of G for :meth:`_interior` (after the bounds change)."""
+        lo, hi = self._solver_bounds()
+        free = self._upper > self._lower
+        self._y_stuck = np.where(free, 0.0, lo)
+        self._G_stuck = np.where(free, self._G @ self._y_stuck, 0.0)  # G_fs y_s on the free rows
+        # G with the stuck rows and columns zeroed: V diag(1 / (xi u^4 lam + w)) V^T is then block
+        # diagonal, (xi u^4 G_ff + w I)^-1 on the free fins; V^T's stuck columns are zeroed so that
+        # the stuck entries of c drop out.
+        self._lam, V = np.linalg.eigh(self._G * np.outer(free, free))
+        self._V, self._Vt_free = V, np.ascontiguousarray(V.T * free)
+        # The box of the free fins; the stuck fins are set, not checked.
+        self._box_lower, self._box_upper = np.where(free, lo, -np.inf), np.where(free, hi, np.inf)
+
+    def _stationary(self, u: float) -> np.ndarray:
+        """The QP's stationary point over the free fins, stuck fins held (solver units; c filled).
+
+        It solves 2 (xi u^4 G_ff + w I) y_f = -(c_f + 2 xi u^4 G_fs y_s), here through the
+        eigenvectors of G_ff (:meth:`_prepare_interior`). Not clipped to the box.
+        """
+        k = self._curvature(u)
+        modes = (self._Vt_free @ (self._c + k * self._G_stuck)) / (k * self._lam + 2.0 * self.weight_effort)
+        return self._y_stuck - self._V @ modes
+
+    def _interior(self, u: float) -> np.ndarray | None:
+        """The QP's solution (solver units) if no free fin's bound binds, else None; c filled.
+
+        Inside the box the stationary point meets the KKT conditions with zero multipliers, so by
+        convexity it is the minimiser: PIQP is needed only where a bound binds (docs/allocation.md).
+        """
+        y = self._stationary(u)
+        if np.all((self._box_lower <= y) & (y <= self._box_upper)):
+            return y
+        return None
+
+    def _solve(self, u: float) -> np.ndarray | None:
+        """The QP's solution in solver units (c filled): closed form if interior, else PIQP's; None
+        if PIQP fails (status not PIQP_SOLVED, or a non-finite point). Not clipped to the box."""
+        y = self._interior(u)
+        self.last_piqp_status = None  # None: the closed form, PIQP not called
+        return y if y is not None else self._solve_piqp(u)
 
     def allocate(self, tau_d, u: float) -> tuple[np.ndarray, AllocStatus]:
         """Fin angles (4,) rad for the desired moments tau_d = (K_d, M_d, N_d) (N m) at surge u (m/s)."""
