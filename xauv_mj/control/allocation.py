@@ -310,7 +310,7 @@ class FinAllocator(_BoxAllocator):
 
         With the stuck fins s held, the free fins' stationary point is d_f = kappa b_f with
         kappa = xi (tau_qd - b_s d_s) / (w' + xi |b_f|^2), b = u^2 M_uud and w' the effort weight
-        per rad^2 (w in radians, w / 57.3^2 with units="deg"). Inside the box it meets the KKT
+        per rad^2 (w with units="rad", w 57.3^2 with units="deg"). Inside the box it meets the KKT
         conditions with zero multipliers, so by convexity it is the minimiser: PIQP is needed only
         where a bound binds (docs/allocation.md). The stuck fins come out exactly at their angles.
         """
