@@ -214,6 +214,24 @@ def test_bad_allocation_inputs():
         FinAllocator(fin_max=0.0)
 
 
+@pytest.mark.parametrize("units", ["rad", "deg"])
+def test_interior_closed_form_solves_the_stationarity_equations(units):
+    """The one-axis closed form d_f = kappa b_f against numpy's solve of the free fins' normal
+    equations (xi b_f b_f^T + w' I) d_f = xi b_f (tau - b_s d_s), w' per rad^2: agreement to
+    rounding (1e-12 rad on fins of 0.003-0.4 rad), the stuck fin exactly at its angle."""
+    scale = 1.0 if units == "rad" else math.pi / 180.0
+    a = FinAllocator(xi=0.7, units=units, stuck_fins={2: -0.15})
+    free = np.array([True, False, True, True])
+    for tau, u in [(0.8, 1.3), (-2.5, 0.9), (0.05, 2.0)]:
+        d, status = a.allocate(tau, u)
+        assert status == AllocStatus.SOLVED and a.last_piqp_status is None and d[1] == -0.15
+        b = a.b(u)
+        w = a.weight_effort / scale**2
+        lhs = a.xi * np.outer(b[free], b[free]) + w * np.eye(3)
+        rhs = a.xi * b[free] * (tau - b[1] * -0.15)
+        np.testing.assert_allclose(d[free], np.linalg.solve(lhs, rhs), atol=1e-12, rtol=0)
+
+
 def test_degree_units_experiment():
     """units="deg" puts delta in degrees inside J: the effort term then dominates (57.3^2 heavier)."""
     a = FinAllocator(xi=0.5, units="deg", stuck_fins={3: 0.05})
