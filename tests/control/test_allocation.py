@@ -232,6 +232,17 @@ def test_interior_closed_form_solves_the_stationarity_equations(units):
         np.testing.assert_allclose(d[free], np.linalg.solve(lhs, rhs), atol=1e-12, rtol=0)
 
 
+def test_interior_closed_form_all_fins_stuck_and_absurd_speed():
+    """All four stuck: the closed form returns them exactly. A speed whose u^4 overflows the floats
+    is no interior point (the closed form's kappa would be 0): the call raises as PIQP's matrix
+    cannot be built, it does not return the stuck-only answer."""
+    stuck = {1: 0.1, 2: -0.2, 3: 0.05, 4: 0.0}
+    d, status = FinAllocator(xi=0.5, stuck_fins=stuck).allocate(3.0, 1.2)
+    assert status == AllocStatus.SOLVED and d.tolist() == [0.1, -0.2, 0.05, 0.0]
+    with pytest.raises(OverflowError):
+        FinAllocator(xi=0.5, stuck_fins={2: 0.1}).allocate(0.0, 1e100)
+
+
 def test_degree_units_experiment():
     """units="deg" puts delta in degrees inside J: the effort term then dominates (57.3^2 heavier)."""
     a = FinAllocator(xi=0.5, units="deg", stuck_fins={3: 0.05})

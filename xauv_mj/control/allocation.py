@@ -310,15 +310,18 @@ class FinAllocator(_BoxAllocator):
 
         With the stuck fins s held, the free fins' stationary point is d_f = kappa b_f with
         kappa = xi (tau_qd - b_s d_s) / (w' + xi |b_f|^2), b = u^2 M_uud and w' the effort weight
-        per rad^2 (w with units="rad", w 57.3^2 with units="deg"). Inside the box it meets the KKT
+        per rad^2 (w, or w (180/pi)^2 with units="deg"). Inside the box it meets the KKT
         conditions with zero multipliers, so by convexity it is the minimiser: PIQP is needed only
         where a bound binds (docs/allocation.md). The stuck fins come out exactly at their angles.
         """
         u2 = u * u
         w_rad = self.weight_effort / (self._scale * self._scale)
-        kappa = self.xi * (tau_qd - u2 * self._held_moment) / (w_rad + self.xi * u2 * u2 * self._M_free_norm2)
+        denominator = w_rad + self.xi * u2 * u2 * self._M_free_norm2
+        kappa = self.xi * (tau_qd - u2 * self._held_moment) / denominator
         gain = kappa * u2  # d_f = gain M_f
-        if not abs(gain) * self._M_free_largest <= self.fin_max:  # NaN (u^4 overflowing) too
+        # Every free fin has the bounds +-fin_max, so the largest |M_i| decides the box. An
+        # overflowing u^4 (|u| > 1e77 m/s) would give kappa = 0: not an interior point.
+        if not (math.isfinite(denominator) and abs(gain) * self._M_free_largest <= self.fin_max):
             return None
         return self._held + gain * self._M_free
 
