@@ -32,7 +32,7 @@ from xauv_mj.control import guidance, laws, observers
 from xauv_mj.control.allocation import FinAllocator, check_xi
 from xauv_mj.control.gains import PIDGains, ProposedGains, SMCGains
 from xauv_mj.control.trajectory import Sinusoid, Trajectory
-from xauv_mj.errors import N_FINS, all_finite, check_finite
+from xauv_mj.errors import N_FINS, check_finite
 from xauv_mj.vehicle.paper_model import f_q, f_u, f_w, fin_force_moment
 from xauv_mj.vehicle.params import VehicleParams
 
@@ -68,8 +68,7 @@ class Measurement:
         fins = np.array(self.fins, dtype=float)
         if fins.shape != (N_FINS,):
             raise ValueError(f"measurement fins must have shape (4,), got {fins.shape}")
-        if not all_finite(fins):
-            raise ValueError(f"measurement fins must be finite, got {fins!r}")
+        check_finite("measurement fins", fins)
         fins.flags.writeable = False
         object.__setattr__(self, "fins", fins)
         if self.velocity is not None:
