@@ -17,8 +17,8 @@ import time
 import numpy as np
 
 from xauv_mj import tasks
-from xauv_mj.control.allocation import FinAllocator
-from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
+from xauv_mj.control.paper.allocation import FinAllocator
+from xauv_mj.control.paper.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner

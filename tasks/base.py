@@ -44,7 +44,7 @@ import numpy as np
 from dm_control.rl import control
 from dm_env import specs
 
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.errors import ACTION_NAMES
 from xauv_mj.sensors.presets import sensor_preset
 from xauv_mj.sensors.suite import SensorSuite
@@ -71,7 +71,7 @@ def check_initial_roll(roll, free: bool) -> float:
 
     A start rolled over (pi) launches the vehicle inverted: with a fault known before launch
     (the paper's assumption, Section 4.4) the inverted trim may be the only one
-    (:mod:`xauv_mj.control.inverted_flight`)."""
+    (:mod:`xauv_mj.control.six_dof.inverted_flight`)."""
     if isinstance(roll, bool) or not isinstance(roll, (int, float)) or not math.isfinite(roll):
         raise ValueError(f"initial_roll must be a finite number of radians, got {roll!r}")
     if abs(roll) > math.pi:

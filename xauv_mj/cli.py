@@ -26,7 +26,7 @@ import time
 from collections.abc import Iterator, Sequence
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import compare, runner
 from xauv_mj.experiments.files import check_folder_name, ensure_writable_dir

@@ -6,7 +6,7 @@ import numpy as np
 import piqp
 import pytest
 
-from xauv_mj.control.allocation import AllocStatus, FinAllocator, exact_allocation
+from xauv_mj.control.paper.allocation import AllocStatus, FinAllocator, exact_allocation
 from xauv_mj.vehicle.params import VehicleParams
 
 FIN_MAX = math.radians(30.0)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import optimize
 
-from xauv_mj.control.allocation import (
+from xauv_mj.control.paper.allocation import (
     DEFAULT_AXIS_WEIGHTS,
     AllocStatus,
     FinAllocator,

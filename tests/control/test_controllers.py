@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control import guidance, laws, observers
-from xauv_mj.control.controllers import (
+from xauv_mj.control.paper import guidance, laws, observers
+from xauv_mj.control.paper.controllers import (
     DIAGNOSTIC_KEYS,
     Command,
     ControlOptions,
@@ -17,8 +17,8 @@ from xauv_mj.control.controllers import (
     SMCController,
     make_controller,
 )
-from xauv_mj.control.gains import PIDGains, ProposedGains, SMCGains
-from xauv_mj.control.trajectory import StraightLine
+from xauv_mj.control.paper.gains import PIDGains, ProposedGains, SMCGains
+from xauv_mj.control.paper.trajectory import StraightLine
 
 REQUIRED_DIAGNOSTICS = (
     "u_hat", "w_hat", "d_u_hat", "d_w_hat", "d_q_hat", "u_d", "q_d", "tau_qd", "x_e", "z_e",
@@ -227,7 +227,7 @@ def test_controllers_take_no_control_period():
 
 
 def test_anti_windup_gains_are_checked_by_name():
-    from xauv_mj.control.gains import AntiWindupGains
+    from xauv_mj.control.paper.gains import AntiWindupGains
 
     gains = dataclasses.replace(ProposedGains(), anti_windup=AntiWindupGains(dead_zone=0.0))
     with pytest.raises(ValueError, match="dead_zone"):

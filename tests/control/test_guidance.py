@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from xauv_mj.control import guidance as g
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper import guidance as g
+from xauv_mj.control.paper.trajectory import Sinusoid
 
 
 def test_frenet_rotation():

@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.controllers import ControlOptions
-from xauv_mj.control.inverted_flight import (
+from xauv_mj.control.paper.controllers import ControlOptions
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.six_dof.inverted_flight import (
     InvertedFlightPolicy,
     flight_policy,
     inverted_launch,
     virtual_observation,
 )
-from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment

@@ -9,7 +9,8 @@ import pytest
 from observation_spy import Recording, Step
 
 from xauv_mj import tasks
-from xauv_mj.control.lateral import (
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.six_dof.lateral import (
     ROLL_INERTIA,
     ROLL_STIFFNESS,
     YAW_INERTIA,
@@ -17,7 +18,6 @@ from xauv_mj.control.lateral import (
     LateralHold,
     design_gains,
 )
-from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments import runner
 from xauv_mj.tasks.scenarios import SCENARIOS
 

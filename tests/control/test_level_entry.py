@@ -4,13 +4,13 @@ import math
 
 import numpy as np
 
-from xauv_mj.control.inverted_flight import (
+from xauv_mj.control.paper.trajectory import Sinusoid
+from xauv_mj.control.six_dof.inverted_flight import (
     LEVEL_ENTRY_DURATION,
     InvertedFlightPolicy,
     entry_path,
     inverted_launch,
 )
-from xauv_mj.control.trajectory import Sinusoid
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment

@@ -5,14 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control import guidance, noise_robust
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
-from xauv_mj.control.lateral import LateralGains
+from xauv_mj.control import noise_robust
 from xauv_mj.control.noise_robust import (
     FIN_SLEW_LIMIT,
     noise_robust_lateral_gains,
     noise_robust_policy_kwargs,
 )
+from xauv_mj.control.paper import guidance
+from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.six_dof.lateral import LateralGains
 from xauv_mj.experiments import runner
 from xauv_mj.sensors.presets import REALISTIC
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from xauv_mj.control import guidance as g
-from xauv_mj.control import observers as ob
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper import guidance as g
+from xauv_mj.control.paper import observers as ob
+from xauv_mj.control.paper.trajectory import Sinusoid
 
 K1 = 1.75  # Section 4.1
 DT = 0.02  # s, Euler step of the discrete observers: the control step of the plants (erratum 11)

@@ -7,7 +7,7 @@ import pytest
 from observation_spy import Recording, Step
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
+from xauv_mj.control.paper.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.experiments.runner import run_episode
 from xauv_mj.vehicle.disturbances import disturbance_case

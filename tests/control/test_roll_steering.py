@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.allocation import fin_moment_matrix
-from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch, inverted_references
-from xauv_mj.control.lateral import ROLL_STIFFNESS
-from xauv_mj.control.path_trims import PathTrims, path_angle
-from xauv_mj.control.roll_steering import RollSteering, steerable, tie
-from xauv_mj.control.trajectory import Sinusoid, StraightLine
+from xauv_mj.control.paper.allocation import fin_moment_matrix
+from xauv_mj.control.paper.trajectory import Sinusoid, StraightLine
+from xauv_mj.control.six_dof.inverted_flight import InvertedFlightPolicy, inverted_launch, inverted_references
+from xauv_mj.control.six_dof.lateral import ROLL_STIFFNESS
+from xauv_mj.control.six_dof.path_trims import PathTrims, path_angle
+from xauv_mj.control.six_dof.roll_steering import RollSteering, steerable, tie
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from xauv_mj import tasks
-from xauv_mj.control.inverted_flight import InvertedFlightPolicy, inverted_launch
-from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS
-from xauv_mj.control.tied_pitch import DT, TiedPitchPolicy, TrimTable, lqr_gain, pitch_tied
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper.trajectory import Sinusoid
+from xauv_mj.control.six_dof.inverted_flight import InvertedFlightPolicy, inverted_launch
+from xauv_mj.control.six_dof.lateral import ROLL_INERTIA, ROLL_STIFFNESS
+from xauv_mj.control.six_dof.tied_pitch import DT, TiedPitchPolicy, TrimTable, lqr_gain, pitch_tied
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.trajectory import (
+from xauv_mj.control.paper.trajectory import (
     DepthChange,
     Entry,
     LevelEntry,

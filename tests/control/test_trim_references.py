@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.allocation import ThreeAxisFinAllocator
-from xauv_mj.control.lateral import LateralHold
+from xauv_mj.control.paper.allocation import ThreeAxisFinAllocator
+from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.speed_bursts import SpeedBursts, speed_burst_policy
-from xauv_mj.control.trajectory import Sinusoid
-from xauv_mj.control.trim_references import TrimCentredAllocator, trim_references
+from xauv_mj.control.six_dof.lateral import LateralHold
+from xauv_mj.control.six_dof.speed_bursts import SpeedBursts, speed_burst_policy
+from xauv_mj.control.six_dof.trim_references import TrimCentredAllocator, trim_references
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment

@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.paper.trajectory import DepthChange
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.trajectory import DepthChange
 from xauv_mj.experiments import runner
 from xauv_mj.tasks import paper
 from xauv_mj.tasks.base import CONTROL_TIMESTEP

@@ -108,7 +108,7 @@ def test_code_version_hashes_the_simulation_code_only():
         "experiments/runner.py",
         "experiments/logs.py",
         "vehicle/physics.py",
-        "control/controllers.py",
+        "control/paper/controllers.py",
     ):
         assert name in names, name
     assert any(n.startswith("tasks/") for n in names) and any(n.startswith("models/") for n in names)

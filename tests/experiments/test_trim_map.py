@@ -5,7 +5,7 @@ import math
 import pytest
 
 from xauv_mj import cli
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.experiments.trim_map import (
     PAIRS,
     describe,

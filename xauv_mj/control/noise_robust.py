@@ -31,9 +31,9 @@ import dataclasses
 import functools
 import math
 
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions, make_controller
-from xauv_mj.control.gains import KinematicGains, ProposedGains
-from xauv_mj.control.lateral import LateralGains, design_gains
+from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions, make_controller
+from xauv_mj.control.paper.gains import KinematicGains, ProposedGains
+from xauv_mj.control.six_dof.lateral import LateralGains, design_gains
 
 DERIVATIVE_FILTER = 0.3  # s, time constant of the filtered difference quotients
 F_SMOOTHING = 0.4  # rad, width over which eq. (14)'s pole is smoothed (guidance.f_regularized)
@@ -41,7 +41,7 @@ FIN_SLEW_LIMIT = 30.0 * math.pi / 180.0  # rad/s, the realistic preset's servo (
 PITCH_REACHING_GAIN = 0.3  # 1/s, mu_q and sigma_q (Section 4.1: 10)
 HEADING_GAIN = 0.5  # 1/s, k3 (Section 4.1: 2)
 ESO_GAIN = 1.25  # 1/s, k1 (Section 4.1: 1.75)
-ROLL_DAMPING = 0.3  # zeta_phi of the 6-DOF lateral hold (control/lateral.py designs 0.7)
+ROLL_DAMPING = 0.3  # zeta_phi of the 6-DOF lateral hold (control/six_dof/lateral.py designs 0.7)
 
 
 def noise_robust_gains() -> ProposedGains:
@@ -66,7 +66,7 @@ def noise_robust_options(
 
 
 def noise_robust_lateral_gains() -> LateralGains:
-    """The 6-DOF hold's gains of :func:`xauv_mj.control.lateral.design_gains` with less roll damping."""
+    """The 6-DOF hold's gains of :func:`xauv_mj.control.six_dof.lateral.design_gains` with less roll damping."""
     return LateralGains(**design_gains(zeta_phi=ROLL_DAMPING))
 
 

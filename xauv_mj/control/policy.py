@@ -1,19 +1,19 @@
 """A controller as a dm_env policy: TimeStep -> action, reading only the observation.
 
 The policy turns the task's named observation into the controller's
-:class:`xauv_mj.control.controllers.Measurement` (time, position, depth, pitch, pitch rate, fin angles:
+:class:`xauv_mj.control.paper.controllers.Measurement` (time, position, depth, pitch, pitch rate, fin angles:
 no linear velocities, Assumption 3) and the controller's ``Command`` into the task's action
 ``[thrust, fin1..fin4]``. It learns which fins are stuck, and the allocation weight xi, from the
 scenario, because the paper assumes the fault is known (Section 4.4).
 
 Beyond the paper, on free (6-DOF) tasks the policy by default adds the horizontal-plane and roll
-stabiliser of :mod:`xauv_mj.control.lateral` (``lateral_hold=True``): its roll and yaw demands are
+stabiliser of :mod:`xauv_mj.control.six_dof.lateral` (``lateral_hold=True``): its roll and yaw demands are
 allocated together with the controller's pitch demand tau_qd by
-:class:`xauv_mj.control.allocation.ThreeAxisFinAllocator`, replacing eq. (39). It reads the lateral
+:class:`xauv_mj.control.paper.allocation.ThreeAxisFinAllocator`, replacing eq. (39). It reads the lateral
 deviation, heading, roll and the gyro rates p, r, still no linear velocity.
 ``lateral_hold=False`` is exactly the paper's controller, the only choice on planar and paper
 tasks. ``trim_schedule=True`` (opt-in) takes the hold's roll and crab references and the
-allocator's centre from the 6-DOF trim of the stuck fins (:mod:`xauv_mj.control.trim_references`).
+allocator's centre from the 6-DOF trim of the stuck fins (:mod:`xauv_mj.control.six_dof.trim_references`).
 
 Beyond the paper: with a DVL in the observation (``dvl_valid``, sensors other than ideal) the
 policy passes its velocity while valid (``use_dvl``), and a
@@ -29,12 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocator
-from xauv_mj.control.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.fault_detection import DetectorSettings, FinFaultDetector
-from xauv_mj.control.lateral import LateralGains, LateralHold
-from xauv_mj.control.trajectory import path_speed
-from xauv_mj.control.trim_references import TrimCentredAllocator, TrimReferences, trim_references
+from xauv_mj.control.paper.allocation import DEFAULT_AXIS_WEIGHTS, ThreeAxisFinAllocator
+from xauv_mj.control.paper.controllers import CONTROLLERS, Measurement, make_controller
+from xauv_mj.control.paper.trajectory import path_speed
+from xauv_mj.control.six_dof.lateral import LateralGains, LateralHold
+from xauv_mj.control.six_dof.trim_references import TrimCentredAllocator, TrimReferences, trim_references
 from xauv_mj.vehicle.params import VehicleParams
 
 
@@ -48,29 +48,29 @@ class ControllerPolicy:
 
     Parameters
     ----------
-    controller : a key of :data:`xauv_mj.control.controllers.CONTROLLERS`.
+    controller : a key of :data:`xauv_mj.control.paper.controllers.CONTROLLERS`.
     scenario : the task's :class:`~xauv_mj.tasks.scenarios.Scenario`; gives stuck fins and xi.
     trajectory : the reference the controller tracks (the task's trajectory, so both agree).
     params : the vehicle model the controller is designed with.
     options : passed through to ``make_controller``.
-    controller_factory : replaces :func:`xauv_mj.control.controllers.make_controller` (tests, extensions).
+    controller_factory : replaces :func:`xauv_mj.control.paper.controllers.make_controller` (tests, extensions).
     free : whether the task is a free (6-DOF) one, whose observation has the lateral entries.
     lateral_hold : whether to add the 6-DOF heading and roll hold (beyond the paper); None (the
         default) turns it on for free tasks and off otherwise. Off is exactly the paper's
         controller, the only choice on planar and paper tasks.
-    lateral_gains : :class:`xauv_mj.control.lateral.LateralGains` for the hold.
+    lateral_gains : :class:`xauv_mj.control.six_dof.lateral.LateralGains` for the hold.
     trim_schedule : with stuck fins, take the hold's roll and heading references and the
         allocator's centre from the 6-DOF trim of the stuck fins at the path's speed
-        (:mod:`xauv_mj.control.trim_references`); without, today's hold. Off by default, which
-        keeps today's logs. A :class:`~xauv_mj.control.trim_references.TrimReferences` is taken
-        as it is (:mod:`xauv_mj.control.inverted_flight` passes the inverted trim's).
+        (:mod:`xauv_mj.control.six_dof.trim_references`); without, today's hold. Off by default, which
+        keeps today's logs. A :class:`~xauv_mj.control.six_dof.trim_references.TrimReferences` is taken
+        as it is (:mod:`xauv_mj.control.six_dof.inverted_flight` passes the inverted trim's).
     fault_detection : False (off), True or a
         :class:`~xauv_mj.control.fault_detection.DetectorSettings`; ``for_environment`` turns it on
         for tasks with sensors other than ideal or with faults, with the servo's slew limit.
     use_dvl : pass the observation's DVL velocity (``dvl_velocity`` while ``dvl_valid``) to the
         controller; ``for_environment`` turns it on when the observation has a DVL.
     axis_weights : (w_K, w_M, w_N) of the three-axis allocator (default
-        :data:`xauv_mj.control.allocation.DEFAULT_AXIS_WEIGHTS`).
+        :data:`xauv_mj.control.paper.allocation.DEFAULT_AXIS_WEIGHTS`).
     demand_limit : the allocator's demand limit, in multiples of the attainable moment range
         (None: off). Measured on the 6-DOF runs with the default weights: without it the paper's
         pitch demand winds up far beyond reach and the nominal start yaws 14 deg (case 8: 24

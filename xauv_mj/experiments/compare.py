@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import ghosts, runner
 from xauv_mj.experiments.files import check_folder_name, ensure_writable_dir

@@ -30,7 +30,7 @@ import numpy as np
 from dm_control.rl import control
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import check_fin_number
 from xauv_mj.experiments import render
@@ -333,14 +333,14 @@ def run(
     Parameters
     ----------
     task : a task name of :mod:`xauv_mj.tasks` ('nominal', 'case1', ..., 'stuck_sweep').
-    controller : a name of :data:`xauv_mj.control.controllers.CONTROLLERS`.
+    controller : a name of :data:`xauv_mj.control.paper.controllers.CONTROLLERS`.
     plant : a name of :data:`xauv_mj.tasks.PLANTS`.
     seed : the task's random seed.
     time_limit : s; default the scenario's horizon (150 s for the paper's scenarios).
     task_kwargs : more task keywords (``{'angle_deg': -20.0}`` for the sweep).
     params : the vehicle's coefficients (default ``VehicleParams()``): the plant simulates them and
         the controller is designed with them (the errata's readings change both).
-    control_options : the controller's :class:`~xauv_mj.control.controllers.ControlOptions`.
+    control_options : the controller's :class:`~xauv_mj.control.paper.controllers.ControlOptions`.
     out_dir : if given, the log is saved there as ``<name>.npz`` (and the video as ``<name>.mp4``).
     video : ``None``, ``True`` or :class:`xauv_mj.experiments.render.VideoOptions`; needs ``out_dir``.
     progress : True for a tqdm bar on stderr, or a tqdm-like object to update.

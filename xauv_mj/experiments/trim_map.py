@@ -25,7 +25,7 @@ import math
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.errors import check_fin_number, check_stuck_fins
 from xauv_mj.vehicle.params import VehicleParams
 from xauv_mj.vehicle.trim import Infeasible, Trim, TrimNotConverged, TrimSolver, best_of, check_speed
@@ -74,7 +74,7 @@ def map_trim(solver: TrimSolver, stuck: Mapping[int, float], speed: float) -> Tr
     """The map's trim of ``stuck`` {fin: rad} at ``speed`` (m/s): the upright one where it exists,
     else the inverted one (:func:`xauv_mj.vehicle.trim.best_of`: where neither, both binding
     constraints). Upright first, not by margin: every task launches upright, and inverted the
-    vehicle is roll-unstable and needs a launch rolled over (:mod:`xauv_mj.control.inverted_flight`);
+    vehicle is roll-unstable and needs a launch rolled over (:mod:`xauv_mj.control.six_dof.inverted_flight`);
     whether a trim exists is the same either way."""
     upright = solver.solve(stuck, speed)
     if isinstance(upright, Trim):

@@ -18,7 +18,7 @@ Where a fin is stuck at a positive angle the upright branch can run out of fin a
 not (fin 1 at +30 deg: upright needs 55 deg of fin 3, inverted keeps 12.9 deg of margin), and the
 reverse for negative angles. ``solve(branch=...)`` solves one, or "best" both, keeping the one with
 more margin. Inverted, the CG is above the CB: roll diverges at sqrt(W z_g / J_x) = 4.9 rad/s
-open-loop, so only a roll hold keeps the vehicle there (:mod:`xauv_mj.control.inverted_flight`).
+open-loop, so only a roll hold keeps the vehicle there (:mod:`xauv_mj.control.six_dof.inverted_flight`).
 
 Unknowns: roll phi (the hydrostatic stiffness W z_g absorbs a roll moment), pitch theta (with the
 path it sets the angle of attack alpha), the heading offset psi from the path (with the path it

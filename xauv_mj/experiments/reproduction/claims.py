@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.experiments.logs import steady_state_statistics
 from xauv_mj.experiments.reproduction.scenarios import Run, sweep_angles
 from xauv_mj.tasks.scenarios import STEADY_STATE_START, Scenario

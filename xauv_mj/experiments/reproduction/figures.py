@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.experiments.files import atomic_path
 from xauv_mj.experiments.logs import steady_state_statistics
 from xauv_mj.experiments.reproduction.claims import effort

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from xauv_mj.control.controllers import CONTROLLERS
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.experiments.files import atomic_write_text
 from xauv_mj.experiments.logs import steady_state_statistics
 from xauv_mj.experiments.reproduction.claims import claims, effort, transient_iae

@@ -3,7 +3,7 @@
 Each :class:`Run` is one episode of the task suite driven by the runner's episode loop; the errata
 readings are runs of :func:`xauv_mj.experiments.runner.run` on the paper plant with other
 :class:`~xauv_mj.vehicle.params.VehicleParams` readings and
-:class:`~xauv_mj.control.controllers.ControlOptions`.
+:class:`~xauv_mj.control.paper.controllers.ControlOptions`.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from xauv_mj import tasks
-from xauv_mj.control.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import runner

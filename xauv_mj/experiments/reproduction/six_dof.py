@@ -7,10 +7,10 @@ a process pool:
   coarse grid, four speeds): whether a straight-and-level trim exists, its roll, sideslip and fin
   margin, or the constraint that binds;
 * closed-loop episodes on the MuJoCo 6-DOF plant with the trim-scheduled controller
-  (``ControllerPolicy(trim_schedule=True)``, :mod:`xauv_mj.control.trim_references`) on the
+  (``ControllerPolicy(trim_schedule=True)``, :mod:`xauv_mj.control.six_dof.trim_references`) on the
   paper's sinusoid: every single stuck fin at the paper's speed, every pair the map says has a
   trim, cases 5-7 at faster path speeds and launched rolled over onto their inverted trims
-  (:mod:`xauv_mj.control.inverted_flight`; so is every single fin whose map trim is the
+  (:mod:`xauv_mj.control.six_dof.inverted_flight`; so is every single fin whose map trim is the
   inverted one), and the nominal and disturbance cases for regression;
   each reduced to its steady-state mean position error (lateral deviation included) and maximum
   lateral deviation over t >= 50 s.
@@ -28,17 +28,17 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.inverted_flight import (
+from xauv_mj.control.paper.trajectory import Sinusoid
+from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.six_dof.inverted_flight import (
     LEVEL_ENTRY_DURATION,
     InvertedFlightPolicy,
     entry_path,
     inverted_launch,
 )
-from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.roll_steering import steerable
-from xauv_mj.control.speed_bursts import speed_burst_policy
-from xauv_mj.control.tied_pitch import TiedPitchPolicy, pitch_tied
-from xauv_mj.control.trajectory import Sinusoid
+from xauv_mj.control.six_dof.roll_steering import steerable
+from xauv_mj.control.six_dof.speed_bursts import speed_burst_policy
+from xauv_mj.control.six_dof.tied_pitch import TiedPitchPolicy, pitch_tied
 from xauv_mj.experiments import runner
 from xauv_mj.experiments.reproduction.cache import cached_json, code_version
 from xauv_mj.experiments.trim_map import PAPER_SPEED, SINGLE_ANGLES, SPEEDS, stuck_sets, to_radians, trim_map
@@ -53,14 +53,14 @@ CASE_TIME_LIMIT = 150.0  # s: cases 5-7 over the paper's horizon
 # case 6, the window 1.9-1.95 m/s below the thrust limit (0.8 deg of margin). Case 7 has none.
 FAST_CASES = ((1, 10.0, 1.25), (1, 10.0, 1.5), (1, 20.0, 1.9), (1, 30.0, 1.9))
 QUICK_SINGLES = (-30, 0, 30)  # deg, --quick: fin 1 only
-# Graceful degradation where no trim exists at 1 m/s (:mod:`xauv_mj.control.speed_bursts`): the
+# Graceful degradation where no trim exists at 1 m/s (:mod:`xauv_mj.control.six_dof.speed_bursts`): the
 # swing (m/s, s) of the speed bursts, flown on cases 5-7 over 150 s and on case 5 over 600 s
 # beside the plain path. Of the swings tried on case 5 over 150 s (dU, period: mean error)
 # 0.25, 15: 4.07 m; 0.25, 20: 1.96 m; 0.25, 30: 2.65 m; 0.4, 10: 6.65 m; 0.4, 15: 3.25 m;
 # 0.4, 20: 1.33 m; 0.4, 30: 1.79 m; 0.5, 20: 1.37 m; 0.5, 60: 3.31 m; 0.6, 25: 1.81 m.
 BURSTS = (0.4, 20.0)
 LONG_TIME_LIMIT = 600.0  # s
-# Cases 5-7 launched rolled over and flown inverted (:mod:`xauv_mj.control.inverted_flight`):
+# Cases 5-7 launched rolled over and flown inverted (:mod:`xauv_mj.control.six_dof.inverted_flight`):
 # (stuck angle of fin 1 deg, horizon s). Case 7 over 600 s, whose 50-150 s window is the paper's
 # (cases 5 and 6 over 600 s, measured once: no growth between 50-150 s and 450-600 s, README.md).
 INVERTED_CASES = ((10.0, CASE_TIME_LIMIT), (20.0, CASE_TIME_LIMIT), (30.0, LONG_TIME_LIMIT))
@@ -240,8 +240,8 @@ def fixed_specs(quick: bool) -> list[dict]:
 
 def flyable_inverted_pair(row: dict) -> bool:
     """Whether a pair's map row (inverted branch) is flown inverted: the roll steering holds its
-    two free fins (:func:`~xauv_mj.control.roll_steering.steerable`), or the LQG of
-    :mod:`xauv_mj.control.tied_pitch` where they tie the pitch to the roll, and it has a trim at
+    two free fins (:func:`~xauv_mj.control.six_dof.roll_steering.steerable`), or the LQG of
+    :mod:`xauv_mj.control.six_dof.tied_pitch` where they tie the pitch to the roll, and it has a trim at
     every phase of the sinusoid, the launch's included (16 of the 18 at 1 m/s, README.md)."""
     stuck = {int(k): v for k, v in row["stuck"].items()}
     flyable = steerable(stuck) or pitch_tied(stuck)

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from xauv_mj.control.roll_steering import tie
+from xauv_mj.control.six_dof.roll_steering import tie
 from xauv_mj.experiments.reproduction.figures import _save
 from xauv_mj.experiments.reproduction.six_dof import GRID_TIME_LIMIT, six_dof_results
 from xauv_mj.experiments.trim_map import PAIR_ANGLES, PAIRS, PAPER_SPEED
@@ -259,13 +259,13 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         "Achieved errors (mean of sqrt(e_x^2 + e_z^2 + y^2) over t >= 50 s) are of the trim-scheduled "
         "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim), "
         "launched upright; for the rows marked inverted, of the inverted-flight policy "
-        "(`xauv_mj/control/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
+        "(`xauv_mj/control/six_dof/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
         "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
         "is the inverted one, cases 5-7, and the pairs whose two free fins tie the yaw to the roll "
         "(fins 1, 2 or 3, 4 stuck), flown with the roll angle steering the yaw "
-        "(`xauv_mj/control/roll_steering.py`), and those whose free fins tie the pitch to the roll "
+        "(`xauv_mj/control/six_dof/roll_steering.py`), and those whose free fins tie the pitch to the roll "
         "(fins 1, 4 or 2, 3 stuck), flown with the paper's surge law and an LQG on the fins about the "
-        "inverted trim (`xauv_mj/control/tied_pitch.py`; linearized there, the roll, pitch-heave and "
+        "inverted trim (`xauv_mj/control/six_dof/tied_pitch.py`; linearized there, the roll, pitch-heave and "
         "sway-yaw modes are unstable and each is reachable from the two free fins, "
         "`xauv_mj/vehicle/linearization.py`).",
         "",

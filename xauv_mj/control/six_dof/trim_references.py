@@ -2,7 +2,7 @@
 
 With a fin stuck, the vehicle's steady state is generally not level: the trim of
 :mod:`xauv_mj.vehicle.trim` lets the hydrostatic roll stiffness W z_g absorb a roll moment and a
-crab absorb a yaw moment. The lateral hold of :mod:`xauv_mj.control.lateral` holds roll 0 and
+crab absorb a yaw moment. The lateral hold of :mod:`xauv_mj.control.six_dof.lateral` holds roll 0 and
 heading on the line of sight by default, which spends fin travel fighting the hydrostatics; here
 its references come from the trim at the path's speed instead, so that the three free fins settle
 at the trim's max-margin angles. The paper's vertical-plane laws are unchanged.
@@ -12,11 +12,11 @@ it vanishes at the steady state instead of pulling every fin toward zero.
 
 Where no upright trim exists some equation must stay unbalanced, and the references stay level and
 on the line of sight (today's hold); an inverted trim is flown by
-:mod:`xauv_mj.control.inverted_flight`, launched rolled over. The alternative tried, pitch-first weights (w_K, w_M, w_N) =
+:mod:`xauv_mj.control.six_dof.inverted_flight`, launched rolled over. The alternative tried, pitch-first weights (w_K, w_M, w_N) =
 (0.2, 4, 1), holds depth and pitch (case 5 on the 6-DOF plant, 100 s: 27 cm vertical-plane mean
 error against 4.95 m) but leaves the yaw moment unbalanced, and the vehicle turns off the path:
 23 m of lateral deviation and a 13 m mean position error, against 4.95 m with the default weights
-(README.md, "6-DOF trim map"). There, :mod:`xauv_mj.control.speed_bursts` is the opt-in graceful
+(README.md, "6-DOF trim map"). There, :mod:`xauv_mj.control.six_dof.speed_bursts` is the opt-in graceful
 degradation. On the near-margin misses with a level trim (fins 2:-5, 3:+5, 4:-5 deg) the fin limit
 binds on the sinusoid's climb, where no trim exists; weights (0.2, 1, 1) and (0.2, 4, 1) were both
 worse there than the default (README.md).
@@ -29,7 +29,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from xauv_mj.control.allocation import ThreeAxisFinAllocator
+from xauv_mj.control.paper.allocation import ThreeAxisFinAllocator
 from xauv_mj.vehicle.trim import Trim, TrimSolver
 
 
@@ -56,7 +56,7 @@ def trim_references(
 
 
 class TrimCentredAllocator(ThreeAxisFinAllocator):
-    """:class:`~xauv_mj.control.allocation.ThreeAxisFinAllocator` whose effort term is measured
+    """:class:`~xauv_mj.control.paper.allocation.ThreeAxisFinAllocator` whose effort term is measured
     from the trim's fins: min xi |W (u^2 B delta - tau_d)|^2 + w |delta - delta_trim|^2.
 
     The plain effort term w |delta|^2 pulls every free fin toward 0; at a trim with a fin near its

@@ -1,7 +1,7 @@
 """Inverted flight on two free fins that tie the pitch to the roll: an LQG inner loop (beyond the paper).
 
 With fins 1, 4 or 2, 3 stuck the two free fins give the pitch and the roll moment in a fixed ratio
-(M = +-5.25 K, :func:`xauv_mj.control.roll_steering.tie`), and rolled over both are unstable. The
+(M = +-5.25 K, :func:`xauv_mj.control.six_dof.roll_steering.tie`), and rolled over both are unstable. The
 paper's pitch law asks for a pitch moment it expects at once; through the tie it gets it only
 with a roll moment the roll loop must then cancel, and every setting of the three-axis allocator
 and of a roll-offset steering tried fell back upright within 1.2-8.6 s (README.md, "6-DOF trim
@@ -13,7 +13,7 @@ physics. A state feedback on all of the state at once uses the two fins' two ind
 directions for the three modes together.
 
 :class:`TiedPitchPolicy` keeps the paper's surge law as the outer loop (its thrust in the
-inverted flight's virtual frame, :func:`~xauv_mj.control.inverted_flight.virtual_policy`: eq.
+inverted flight's virtual frame, :func:`~xauv_mj.control.six_dof.inverted_flight.virtual_policy`: eq.
 (27)-(33) on the ESO's u, so the along-path error is the paper's) and replaces, for these pairs
 only, the pitch law, the lateral hold and the allocator by an LQR on the deviation from the trim
 at the path angle of the reference (depth, lateral offset, attitude, velocities, rates), its fins
@@ -32,10 +32,15 @@ from typing import Any
 import numpy as np
 from scipy import linalg
 
-from xauv_mj.control.inverted_flight import ENTRY_DURATION, entry_path, virtual_observation, virtual_policy
-from xauv_mj.control.path_trims import interpolated, path_angle, schedule_angles
-from xauv_mj.control.roll_steering import tie
-from xauv_mj.control.trajectory import Sinusoid, path_speed
+from xauv_mj.control.paper.trajectory import Sinusoid, path_speed
+from xauv_mj.control.six_dof.inverted_flight import (
+    ENTRY_DURATION,
+    entry_path,
+    virtual_observation,
+    virtual_policy,
+)
+from xauv_mj.control.six_dof.path_trims import interpolated, path_angle, schedule_angles
+from xauv_mj.control.six_dof.roll_steering import tie
 from xauv_mj.errors import N_FINS
 from xauv_mj.vehicle import linearization
 from xauv_mj.vehicle.params import VehicleParams
@@ -78,7 +83,7 @@ def kalman_gain(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class TrimTable:
-    """The inverted trims of a stuck set at :data:`~xauv_mj.control.path_trims.N_ANGLES` path angles
+    """The inverted trims of a stuck set at :data:`~xauv_mj.control.six_dof.path_trims.N_ANGLES` path angles
     over the path's range (path_trims.schedule_angles), their (roll, pitch, heading, fins, thrust,
     alpha, beta) interpolated on the path angle of the reference."""
 
@@ -106,8 +111,8 @@ class TiedPitchPolicy:
 
     Parameters
     ----------
-    scenario, trajectory, params : as for :class:`~xauv_mj.control.inverted_flight.InvertedFlightPolicy`
-        (launched rolled over on the inverted trim, :func:`~xauv_mj.control.inverted_flight.inverted_launch`).
+    scenario, trajectory, params : as for :class:`~xauv_mj.control.six_dof.inverted_flight.InvertedFlightPolicy`
+        (launched rolled over on the inverted trim, :func:`~xauv_mj.control.six_dof.inverted_flight.inverted_launch`).
     level_entry : as for InvertedFlightPolicy (the path entered level over this time, s).
     """
 
@@ -147,7 +152,7 @@ class TiedPitchPolicy:
     @classmethod
     def for_environment(cls, env, **kwargs) -> TiedPitchPolicy:
         """The policy matched to ``env``'s scenario and trajectory (a free task launched rolled
-        over, :func:`~xauv_mj.control.inverted_flight.inverted_launch`)."""
+        over, :func:`~xauv_mj.control.six_dof.inverted_flight.inverted_launch`)."""
         if not getattr(env.task, "free", False):
             raise ValueError("the pitch-tied LQG needs a free (6-DOF) task")
         kwargs.setdefault("trajectory", env.task.trajectory)

@@ -1,7 +1,7 @@
 """Roll steering: the third moment of a vehicle flying inverted on two free fins (beyond the paper).
 
 Two free fins span only a plane of the (K, M, N) moments: the columns of
-:func:`~xauv_mj.control.allocation.fin_moment_matrix` are (-a, -b, -b), (-a, b, -b), (a, -b, -b),
+:func:`~xauv_mj.control.paper.allocation.fin_moment_matrix` are (-a, -b, -b), (-a, b, -b), (a, -b, -b),
 (a, b, -b) times u^2 (a = 0.41, b = 2.17 N m s^2/(m^2 rad)), so two adjacent free fins tie the roll
 moment to the yaw moment (free 1, 2 or 3, 4: K = +-(a / b) N, M free) or to the pitch moment
 (free 1, 4 or 2, 3: K = +-(a / b) M, N free), and two diagonal ones tie M to N (K free). Rolled over
@@ -18,13 +18,13 @@ deg. :class:`RollSteering` turns the hold's yaw demand N_d into a roll reference
 trim's, phi_r = phi_trim - (N_d - N_trim) / (c W z_g), clipped to a share of what the free fins'
 margin holds, and the allocator is asked only for roll and pitch (w_N = 0). The roll loop
 (4.9 rad/s) carries it to the yaw with a right-half-plane zero at sqrt(W z_g / J_x): the heading
-loop runs a decade slower (control/inverted_flight.py, STEERED_LATERAL_GAINS).
+loop runs a decade slower (control/six_dof/inverted_flight.py, STEERED_LATERAL_GAINS).
 
 Not steered: with the pitch tied to the roll (free 1, 4 or 2, 3) the same offset driven by the
 paper's pitch demand tau_qd was measured to fall back upright within 1.4-4.3 s (fins 1:+15 4:-15
 and 2:-15 3:+15 deg, filtered or not; unsteered the pitch goes first, after 4.2-8.6 s): the pitch
 law, made for a moment it gets at once, does not pass through the roll loop; those pairs are
-flown by the LQG of :mod:`xauv_mj.control.tied_pitch` instead. Two diagonal free fins (K free, M and N tied) leave nothing for the roll angle to steer.
+flown by the LQG of :mod:`xauv_mj.control.six_dof.tied_pitch` instead. Two diagonal free fins (K free, M and N tied) leave nothing for the roll angle to steer.
 """
 
 from __future__ import annotations
@@ -34,8 +34,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from xauv_mj.control.allocation import fin_moment_matrix
-from xauv_mj.control.lateral import ROLL_STIFFNESS
+from xauv_mj.control.paper.allocation import fin_moment_matrix
+from xauv_mj.control.six_dof.lateral import ROLL_STIFFNESS
 from xauv_mj.errors import N_FINS, check_stuck_fins
 from xauv_mj.vehicle.params import VehicleParams
 

@@ -9,7 +9,7 @@ disturbance observers (24)-(26) and the fin allocation (39); they differ in the 
 - ``SMCController``: Section 4.1's sign-function sliding-mode laws, exactly as printed.
 
 The controller reads only a :class:`Measurement` (Assumption 3: x, z, theta, q, fin angles;
-never u or w) and returns a :class:`Command`. Gains live in :mod:`xauv_mj.control.gains`, the readings
+never u or w) and returns a :class:`Command`. Gains live in :mod:`xauv_mj.control.paper.gains`, the readings
 of ambiguous equations in :class:`ControlOptions`, and everything that is integrated in a
 :class:`ControllerState`.
 
@@ -28,10 +28,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from xauv_mj.control import guidance, laws, observers
-from xauv_mj.control.allocation import FinAllocator, check_xi
-from xauv_mj.control.gains import PIDGains, ProposedGains, SMCGains
-from xauv_mj.control.trajectory import Sinusoid, Trajectory
+from xauv_mj.control.paper import guidance, laws, observers
+from xauv_mj.control.paper.allocation import FinAllocator, check_xi
+from xauv_mj.control.paper.gains import PIDGains, ProposedGains, SMCGains
+from xauv_mj.control.paper.trajectory import Sinusoid, Trajectory
 from xauv_mj.errors import N_FINS, check_finite
 from xauv_mj.vehicle.paper_model import f_q, f_u, f_w, fin_force_moment
 from xauv_mj.vehicle.params import VehicleParams

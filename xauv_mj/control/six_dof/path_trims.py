@@ -3,7 +3,7 @@
 The paper's sinusoid climbs and descends at up to atan(a omega / U) = 5.7 deg, and the trim moves
 with the path angle: fins 1:+15 2:-15 deg inverted at 1 m/s roll 1.94 deg (virtual frame) level and
 2.52 deg on the 5.7 deg descent. A single free fin more absorbs that difference; with two free
-fins (:mod:`xauv_mj.control.roll_steering`) roll and yaw are tied and a roll held 0.6 deg off the
+fins (:mod:`xauv_mj.control.six_dof.roll_steering`) roll and yaw are tied and a roll held 0.6 deg off the
 path's trim is a yaw moment of 0.3 N m: measured on that pair, held at the level trim's roll, the
 steering's offset followed the path angle (+0.76 deg descending, -0.43 climbing) and the lateral
 deviation swung +-0.19 m with it. :class:`PathTrims` solves the trim at a few path angles over
@@ -18,7 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from xauv_mj.control.trim_references import TrimReferences
+from xauv_mj.control.six_dof.trim_references import TrimReferences
 
 N_ANGLES = 5  # trims solved over the path's range of angles (linear interpolation between them)
 HORIZON = 100.0  # s, the path is sampled over this time (1 s steps) for its range of angles
@@ -45,8 +45,8 @@ def interpolated(angles: np.ndarray, table: np.ndarray, gamma: float) -> np.ndar
 
 class PathTrims:
     """Trim references interpolated on the path angle of ``trajectory``: ``references(gamma)``
-    (a :class:`~xauv_mj.control.trim_references.TrimReferences`, e.g. the inverted trim's in the
-    virtual frame, :func:`xauv_mj.control.inverted_flight.inverted_references`) solved once at
+    (a :class:`~xauv_mj.control.six_dof.trim_references.TrimReferences`, e.g. the inverted trim's in the
+    virtual frame, :func:`xauv_mj.control.six_dof.inverted_flight.inverted_references`) solved once at
     :data:`N_ANGLES` path angles gamma (rad, descending positive) over the path's range."""
 
     def __init__(self, references: Callable[[float], TrimReferences], trajectory):

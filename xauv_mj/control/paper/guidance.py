@@ -2,7 +2,7 @@
 
 Everything here is a pure function of floats; the one piece of memory the kinematic law needs
 (alpha at the previous step, for the difference quotient of eq. (15)) is kept by the caller,
-:mod:`xauv_mj.control.controllers`.
+:mod:`xauv_mj.control.paper.controllers`.
 
 Readings of the printed equations (docs/errata.md, docs/errata_control.md):
 - alpha = atan2(w_hat, u_hat) from the *estimated* velocities (erratum 4; the printed

@@ -25,9 +25,9 @@ the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): ca
 track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
 only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back on
 the smooth entry and hold entered level (``level_entry``, 4.9-5.1 mm). With two stuck fins that
-tie the yaw to the roll the roll angle steers the yaw (:mod:`xauv_mj.control.roll_steering`): the
+tie the yaw to the roll the roll angle steers the yaw (:mod:`xauv_mj.control.six_dof.roll_steering`): the
 8 such inverted-only pairs track within 2.3 cm; the 8 that tie the pitch to the roll fly with
-:mod:`xauv_mj.control.tied_pitch` (within 3.1 cm).
+:mod:`xauv_mj.control.six_dof.tied_pitch` (within 3.1 cm).
 """
 
 from __future__ import annotations
@@ -40,12 +40,12 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.control.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, design_gains
-from xauv_mj.control.path_trims import PathTrims, path_angle
+from xauv_mj.control.paper.trajectory import Entry, LevelEntry, Sinusoid, path_speed
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.roll_steering import RollSteering, steerable
-from xauv_mj.control.trajectory import Entry, LevelEntry, Sinusoid, path_speed
-from xauv_mj.control.trim_references import TrimReferences
+from xauv_mj.control.six_dof.lateral import ROLL_INERTIA, ROLL_STIFFNESS, LateralGains, design_gains
+from xauv_mj.control.six_dof.path_trims import PathTrims, path_angle
+from xauv_mj.control.six_dof.roll_steering import RollSteering, steerable
+from xauv_mj.control.six_dof.trim_references import TrimReferences
 from xauv_mj.vehicle import inverted_frame
 from xauv_mj.vehicle.params import VehicleParams
 from xauv_mj.vehicle.trim import Trim, TrimSolver
@@ -56,7 +56,7 @@ INVERTED_LATERAL_GAINS = LateralGains(
     k_p=2.0 * 0.7 * _OMEGA_0 * ROLL_INERTIA,  # N m s/rad
 )
 INVERTED_AXIS_WEIGHTS = (20.0, 1.0, 2.0)  # (w_K, w_M, w_N): roll first, it is unstable
-# With two free fins the yaw moment comes through the roll loop (control/roll_steering.py): the
+# With two free fins the yaw moment comes through the roll loop (control/six_dof/roll_steering.py): the
 # heading loop at 0.5 rad/s (lookahead 12 m) instead of 1, a decade below the roll loop's 4.9 rad/s
 # and its right-half-plane zero. Measured (fins 1:+15 2:-15 deg, 100 s): 0.5 rad/s tracks within
 # 1.4 cm; 1 rad/s falls back upright (README.md, "6-DOF trim map").
@@ -81,8 +81,8 @@ LEVEL_ENTRY_DURATION = 60.0
 
 def entry_path(trajectory, z0: float, duration: float | None = ENTRY_DURATION, level: float | None = None):
     """The controller's path: ``trajectory`` entered from depth ``z0`` (m) level over ``level``
-    (s, :class:`~xauv_mj.control.trajectory.LevelEntry`) where given, else smoothly from the path's
-    slope over ``duration`` (s, :class:`~xauv_mj.control.trajectory.Entry`), else the path itself."""
+    (s, :class:`~xauv_mj.control.paper.trajectory.LevelEntry`) where given, else smoothly from the path's
+    slope over ``duration`` (s, :class:`~xauv_mj.control.paper.trajectory.Entry`), else the path itself."""
     if level is not None:
         return LevelEntry(trajectory, z0=z0, duration=level)
     return trajectory if duration is None else Entry(trajectory, z0=z0, duration=duration)
@@ -95,7 +95,7 @@ def launch_path_angle(trajectory) -> float:
 
 def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, trajectory: Any = None):
     """``scenario`` launched rolled over at the inverted trim of ``trajectory``'s descent angle at
-    t = 0 (default the paper's :class:`~xauv_mj.control.trajectory.Sinusoid`) at ``speed`` (m/s):
+    t = 0 (default the paper's :class:`~xauv_mj.control.paper.trajectory.Sinusoid`) at ``speed`` (m/s):
     the same start position, the trim's pitch and angle of attack (u = U cos alpha, w = U sin alpha);
     and the trim's roll (rad), the task's ``initial_roll``. ValueError naming the binding
     constraint where the branch has no trim.
@@ -181,14 +181,14 @@ class InvertedFlightPolicy:
     ----------
     controller, scenario, trajectory, params : as for ControllerPolicy (the real vehicle).
     entry_duration : the controller tracks ``trajectory`` entered from the start depth over this
-        time (s, :class:`~xauv_mj.control.trajectory.Entry`; None: the path from the start, or
+        time (s, :class:`~xauv_mj.control.paper.trajectory.Entry`; None: the path from the start, or
         with ``level_entry``, the level entry).
     lateral_gains, axis_weights : the hold's gains and the allocator's weights
         (default :data:`INVERTED_LATERAL_GAINS`, :data:`INVERTED_AXIS_WEIGHTS`).
     trim_start : start where the vehicle is launched (:func:`inverted_launch`): the references
         (roll, crab, the allocator's centre) from the inverted trim of the path's angle at t = 0
         instead of the level one, and the hold's roll and yaw integrals at that trim's fin moments
-        u^2 B delta_trim (rows K, N of :func:`~xauv_mj.control.allocation.fin_moment_matrix`), so
+        u^2 B delta_trim (rows K, N of :func:`~xauv_mj.control.paper.allocation.fin_moment_matrix`), so
         every error and demand starts at the launch state, known as for the ESOs. Measured
         (README.md): with zero integrals the roll demand starts 0.20 N m (of the fins' 0.86) short
         for fin 2 at -30 deg, the slow integral (T_phi = 5 s) loses the destabilised roll and it
@@ -196,10 +196,10 @@ class InvertedFlightPolicy:
         launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
         previous round's policy.
     roll_steering : with two stuck fins that tie the yaw to the roll (fins 1, 2 or 3, 4), steer
-        the yaw through the roll reference (:mod:`xauv_mj.control.roll_steering`), with the
+        the yaw through the roll reference (:mod:`xauv_mj.control.six_dof.roll_steering`), with the
         heading loop of :data:`STEERED_LATERAL_GAINS`; True by default (pairs flew upright before).
     path_schedule : the references and the allocator's centre from the trim at the reference's
-        path angle (:class:`~xauv_mj.control.path_trims.PathTrims`) instead of the launch-to-level
+        path angle (:class:`~xauv_mj.control.six_dof.path_trims.PathTrims`) instead of the launch-to-level
         blend; None (default): on where the roll steers or the entry is level.
     level_entry : enter the path level over this time (s, :func:`entry_path`, e.g.
         :data:`LEVEL_ENTRY_DURATION`) instead of over ``entry_duration``; None (default): not.
@@ -290,9 +290,9 @@ class InvertedFlightPolicy:
         Blended (``trim_start``): the launch trim's at 0, moving linearly to the level trim's over
         :data:`REFERENCE_BLEND` (the sinusoid's mean path is level; measured: held at the launch
         trim's, case 7's mean error is 4.1 mm, not 2.2). Scheduled (``path_schedule``): the trim
-        at the reference's path angle (:class:`~xauv_mj.control.path_trims.PathTrims`); with two
+        at the reference's path angle (:class:`~xauv_mj.control.six_dof.path_trims.PathTrims`); with two
         free fins the roll reference adds the
-        :class:`~xauv_mj.control.roll_steering.RollSteering` offset for the last step's yaw demand
+        :class:`~xauv_mj.control.six_dof.roll_steering.RollSteering` offset for the last step's yaw demand
         N_d (none at the first step)."""
         hold, allocator = self.inner.lateral_hold, self.inner.allocator3
         if self.path_trims is None:

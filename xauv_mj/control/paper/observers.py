@@ -8,7 +8,7 @@ The disturbance observers likewise output d_hat = m + k y (y = u_hat, w_hat or q
 m' = -k (f + g tau + d_hat), so that d_tilde' = -k d_tilde - d' whenever y follows eq. (23).
 
 The states p and m are integrated by the caller (explicit Euler over the control step in
-:mod:`xauv_mj.control.controllers`, whose ControllerState holds them).
+:mod:`xauv_mj.control.paper.controllers`, whose ControllerState holds them).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def eso_output(p_u: float, p_w: float, x_e: float, z_e: float, k1: float) -> tup
 def eso_rates(x_e_dot: float, z_e_dot: float, k1: float) -> tuple[float, float]:
     """p_u' and p_w' of eqs. (10)-(11): -k1 times the error rates (7)-(8) at the estimates.
 
-    ``x_e_dot, z_e_dot`` are :func:`xauv_mj.control.guidance.error_rates` of (u_hat, w_hat).
+    ``x_e_dot, z_e_dot`` are :func:`xauv_mj.control.paper.guidance.error_rates` of (u_hat, w_hat).
     """
     return -k1 * x_e_dot, -k1 * z_e_dot
 

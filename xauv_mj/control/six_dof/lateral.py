@@ -16,14 +16,14 @@ nothing opposes: heading drifts and tracking is lost. This module adds
   gets it only from a steady deviation y = Delta_h tan(crab), the integral supplies it at y = 0.
 
 :meth:`LateralHold.set_references` shifts both: roll phi - phi_r, and psi_d = psi_o - atan(y /
-Delta_h) with a crab angle psi_o (the trim's, :mod:`xauv_mj.control.trim_references`); 0 and 0 by
+Delta_h) with a crab angle psi_o (the trim's, :mod:`xauv_mj.control.six_dof.trim_references`); 0 and 0 by
 default.
 
 They read only the position's y, heading psi, roll phi and the gyro rates p, r: no linear
 velocity (the spirit of Assumption 3). The demands are allocated together with the paper's pitch
-demand tau_qd by :class:`xauv_mj.control.allocation.ThreeAxisFinAllocator`.
+demand tau_qd by :class:`xauv_mj.control.paper.allocation.ThreeAxisFinAllocator`.
 
-Discretisation as in :mod:`xauv_mj.control.controllers`: integrals advance by explicit Euler over
+Discretisation as in :mod:`xauv_mj.control.paper.controllers`: integrals advance by explicit Euler over
 h = t_k - t_(k-1) with the previous step's error (zero-order hold).
 """
 
@@ -32,8 +32,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from xauv_mj.control.guidance import wrap_angle
-from xauv_mj.control.laws import saturate
+from xauv_mj.control.paper.guidance import wrap_angle
+from xauv_mj.control.paper.laws import saturate
 from xauv_mj.errors import check_finite
 from xauv_mj.vehicle.params import LateralParams, VehicleParams
 
@@ -151,7 +151,7 @@ class LateralHold:
 
     def set_references(self, roll: float, heading: float) -> None:
         """Hold roll ``roll`` (rad) instead of level and fly ``heading`` (rad) off the LOS heading
-        (a crab angle), e.g. a trim's (:mod:`xauv_mj.control.trim_references`); 0, 0 by default."""
+        (a crab angle), e.g. a trim's (:mod:`xauv_mj.control.six_dof.trim_references`); 0, 0 by default."""
         check_finite("roll reference", roll)
         check_finite("heading offset", heading)
         self.roll_ref, self.heading_offset = float(roll), float(heading)
@@ -159,7 +159,7 @@ class LateralHold:
     def set_initial_demands(self, roll_moment: float, yaw_moment: float) -> None:
         """Start the integrals, at every :meth:`reset`, where they ask ``roll_moment`` and
         ``yaw_moment`` (N m, within the clamps): a known start's steady moments, e.g. a trim's
-        (:mod:`xauv_mj.control.inverted_flight`); 0, 0 (zero integrals) by default."""
+        (:mod:`xauv_mj.control.six_dof.inverted_flight`); 0, 0 (zero integrals) by default."""
         g = self.gains
         for name, value, gain in (("roll", roll_moment, g.k_iphi), ("yaw", yaw_moment, g.k_ipsi)):
             check_finite(f"initial {name} moment", value)

@@ -1,7 +1,7 @@
 """Dynamics laws: surge (27)-(33), pitch (34)-(38), and Section 4.1's PID and SMC baselines.
 
 Pure functions of floats. Integrals of the sliding surfaces and the anti-windup state are kept
-by the caller (:mod:`xauv_mj.control.controllers`).
+by the caller (:mod:`xauv_mj.control.paper.controllers`).
 
 Readings (docs/errata_control.md):
 - s(0) in (28) and (35) is the initial tracking error z(0), so s(t=0) = 0 (erratum 8).

@@ -18,8 +18,8 @@ import dataclasses
 import math
 from typing import Any
 
+from xauv_mj.control.paper.trajectory import Sinusoid, Trajectory
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.control.trajectory import Sinusoid, Trajectory
 from xauv_mj.errors import check_finite
 
 
