@@ -127,7 +127,7 @@ def test_yaw_loop_follows_the_design_model():
 def test_policy_modes_and_what_the_hold_reads():
     env = tasks.load("mujoco-6dof", "nominal", task_kwargs=dict(time_limit=1.0, observe_velocities=True))
     policy = ControllerPolicy.for_environment(env)
-    assert policy.lateral_hold is not None and policy.allocator3 is not None
+    assert policy.lateral_hold is not None and policy.allocator is not None
     ts = env.reset()
     for _ in range(5):
         rec = Recording(ts.observation)

@@ -101,10 +101,10 @@ def test_without_a_fault_the_trim_schedule_is_todays_hold():
     """Fault-free, the schedule changes nothing (case 2: today 0.79 cm, trim references 0.90 cm)."""
     policy = ControllerPolicy(scenario=SCENARIOS["nominal"], free=True, trim_schedule=True)
     assert policy.trim_references is None
-    assert type(policy.allocator3) is ThreeAxisFinAllocator
+    assert type(policy.allocator) is ThreeAxisFinAllocator
     assert (policy.lateral_hold.roll_ref, policy.lateral_hold.heading_offset) == (0.0, 0.0)
     faulty = ControllerPolicy(scenario=SCENARIOS["case4"], free=True, trim_schedule=True)
-    assert isinstance(faulty.allocator3, TrimCentredAllocator)
+    assert isinstance(faulty.allocator, TrimCentredAllocator)
 
 
 def test_speed_bursts_keep_the_paths_mean_progress_and_depth():

@@ -112,31 +112,11 @@ class ControllerPolicy:
         factory = make_controller if controller_factory is None else controller_factory
         self.controller = factory(controller, **kwargs)
         self.free = bool(free)
-        if lateral_hold is None:
-            lateral_hold = self.free
-        if not isinstance(lateral_hold, bool):
-            raise ValueError(f"lateral_hold must be True, False or None, got {lateral_hold!r}")
-        if lateral_hold and not self.free:
-            raise ValueError(
-                "lateral_hold=True needs a free (6-DOF) task: planar and paper tasks have no "
-                "lateral, heading or roll to hold"
-            )
         self.lateral_hold = None  # the LateralHold, when on
-        self.allocator3 = None
-        self._lateral_demand = (0.0, 0.0)  # (K_d, N_d), N m, of the last step
-        self.trim_references = None
-        if trim_schedule and not lateral_hold:
-            raise ValueError("trim_schedule=True needs the lateral hold of a free (6-DOF) task")
-        if isinstance(trim_schedule, TrimReferences):  # given, e.g. by the inverted-flight policy
-            self.trim_references = trim_schedule
-        elif trim_schedule and stuck:
-            # Only with a fault: fault-free, today's hold is better (case 2 on the 6-DOF plant:
-            # 0.79 cm today, 0.90 cm with the trim's roll reference and centred allocator).
-            self.trim_references = trim_references(stuck, path_speed(trajectory))
-        if lateral_hold:
+        self.allocator = self.controller.allocator  # eq. (39), or the hold's three-axis allocator
+        self.trim_references = _trim_references(trim_schedule, stuck, trajectory)
+        if _hold_wanted(lateral_hold, self.free, trim_schedule):
             self._setup_hold(xi, stuck, lateral_gains, axis_weights, demand_limit)
-            if self.trim_references is not None:
-                self._apply_trim(self.trim_references, xi, stuck, demand_limit)
         self._known_stuck = stuck
         self.use_dvl = bool(use_dvl)
         self.detector = None
@@ -146,36 +126,24 @@ class ControllerPolicy:
         self._commanded_fins = None
 
     def _setup_hold(self, xi, stuck, lateral_gains, axis_weights, demand_limit) -> None:
-        hook = getattr(self.controller, "set_fin_allocation", None)
-        if hook is None:
-            raise ValueError(
-                f"lateral_hold needs a controller with set_fin_allocation, got {self.controller!r}"
-            )
+        """The lateral hold and the allocator of its roll and yaw demands with tau_qd: the plain
+        three-axis one, or centred on the trim's fins where the trim references give them."""
         self.lateral_hold = LateralHold(LateralGains() if lateral_gains is None else lateral_gains)
-        self.allocator3 = ThreeAxisFinAllocator(
+        kwargs = dict(
             xi=xi,
             weights=DEFAULT_AXIS_WEIGHTS if axis_weights is None else axis_weights,
             stuck_fins=stuck or None,
             demand_limit=demand_limit,
         )
-
-        def allocate(tau_qd: float, u_hat: float):
-            K_d, N_d = self._lateral_demand
-            return self.allocator3.allocate((K_d, tau_qd, N_d), u_hat)
-
-        hook(allocate)
-
-    def _apply_trim(self, refs, xi, stuck, demand_limit) -> None:
-        """The hold's references from the trim, and an allocator centred on the trim's fins."""
+        refs = self.trim_references
+        if refs is None:
+            self.allocator = ThreeAxisFinAllocator(**kwargs)
+            return
         self.lateral_hold.set_references(refs.roll, refs.heading)
-        if refs.fins is not None:
-            self.allocator3 = TrimCentredAllocator(
-                refs.fins,
-                xi=xi,
-                weights=self.allocator3.weights,
-                stuck_fins=stuck or None,
-                demand_limit=demand_limit,
-            )
+        if refs.fins is None:
+            self.allocator = ThreeAxisFinAllocator(**kwargs)
+        else:
+            self.allocator = TrimCentredAllocator(refs.fins, **kwargs)
 
     @classmethod
     def for_environment(cls, env, controller: str = "proposed", **kwargs) -> ControllerPolicy:
@@ -224,7 +192,10 @@ class ControllerPolicy:
         return float(v[0]), float(v[-1])
 
     def __call__(self, timestep) -> np.ndarray:
-        """The action ``[thrust, fin1..fin4]`` for ``timestep``; the first step of an episode resets."""
+        """The action ``[thrust, fin1..fin4]`` for ``timestep``; the first step of an episode resets.
+
+        The controller's demands (thrust, tau_qd) and, on free tasks, the hold's roll and yaw
+        demands are allocated here: the controller never calls back into the policy."""
         meas = self.measurement(timestep.observation)
         if timestep.first():
             self.controller.reset(meas)
@@ -235,9 +206,15 @@ class ControllerPolicy:
                 self._reconfigure()
         elif self.detector is not None and self.detector.update(meas.t, self._commanded_fins, meas.fins):
             self._reconfigure()
-        if self.lateral_hold is not None:
-            self._lateral_demand = self._lateral_step(meas.t, timestep.observation)
-        action = self.controller.step(meas).as_action()
+        lateral = self._lateral_step(meas.t, timestep.observation) if self.lateral_hold is not None else None
+        demand = self.controller.demand(meas)
+        if lateral is None:
+            fins, status = self.allocator.allocate(demand.tau_qd, demand.u_hat)
+        else:
+            K_d, N_d = lateral
+            fins, status = self.allocator.allocate((K_d, demand.tau_qd, N_d), demand.u_hat)
+        fins = self.controller.apply(fins, status)
+        action = np.concatenate(([demand.thrust], fins))
         self._commanded_fins = action[1:]
         return action
 
@@ -245,8 +222,8 @@ class ControllerPolicy:
         """Hand the known and the detected stuck fins to the allocators."""
         stuck = {**self._known_stuck, **self.detector.faults}
         self.controller.set_stuck_fins(stuck)
-        if self.allocator3 is not None:
-            self.allocator3.set_stuck_fins(stuck)
+        if self.allocator is not self.controller.allocator:
+            self.allocator.set_stuck_fins(stuck)
 
     def _lateral_step(self, t: float, observation) -> tuple[float, float]:
         """(K_d, N_d) of the lateral hold from the free task's lateral deviation, heading, roll, p, r."""
@@ -269,3 +246,33 @@ class ControllerPolicy:
             d["fault_angle"] = self.detector.faults.get(fin, float("nan"))
             d["fault_detected_at"] = self.detector.detection_times.get(fin, float("nan"))
         return d
+
+
+def _hold_wanted(lateral_hold, free: bool, trim_schedule) -> bool:
+    """Whether the policy adds the lateral hold: ``lateral_hold`` (None: on free tasks), checked."""
+    if lateral_hold is None:
+        lateral_hold = free
+    if not isinstance(lateral_hold, bool):
+        raise ValueError(f"lateral_hold must be True, False or None, got {lateral_hold!r}")
+    if lateral_hold and not free:
+        raise ValueError(
+            "lateral_hold=True needs a free (6-DOF) task: planar and paper tasks have no "
+            "lateral, heading or roll to hold"
+        )
+    if trim_schedule is not False and not lateral_hold:
+        raise ValueError("trim_schedule=True needs the lateral hold of a free (6-DOF) task")
+    return lateral_hold
+
+
+def _trim_references(trim_schedule, stuck: Mapping[int, float], trajectory) -> TrimReferences | None:
+    """The hold's trim references: given (the inverted flight passes the inverted trim's), the
+    trim of the stuck fins at the path's speed (``trim_schedule=True`` with a fault), or none."""
+    if isinstance(trim_schedule, TrimReferences):
+        return trim_schedule
+    if trim_schedule is not True and trim_schedule is not False:
+        raise ValueError(f"trim_schedule must be True, False or TrimReferences, got {trim_schedule!r}")
+    if trim_schedule and stuck:
+        # Only with a fault: fault-free, the plain hold is better (case 2 on the 6-DOF plant:
+        # 0.79 cm, 0.90 cm with the trim's roll reference and centred allocator; docs/six_dof.md).
+        return trim_references(stuck, path_speed(trajectory))
+    return None

@@ -92,6 +92,17 @@ class Command:
 
 
 @dataclasses.dataclass(frozen=True)
+class Demand:
+    """What the laws ask of the actuators in one step: thrust X_T (N, saturated, eq. (32)), the
+    pitch moment tau_qd (N m, eq. (34)-(38)) and the surge estimate u_hat (m/s) that scales the
+    fins' moment in the allocation (39)."""
+
+    thrust: float
+    tau_qd: float
+    u_hat: float
+
+
+@dataclasses.dataclass(frozen=True)
 class ControlOptions:
     """Readings of the printed equations that are wrong or ambiguous (docs/errata_control.md).
 
@@ -257,7 +268,7 @@ class _TrackingController(abc.ABC):
         self.allocator = FinAllocator(
             params, xi=check_xi(xi), stuck_fins=stuck_fins, units=self.options.allocation_units
         )
-        self._fin_allocation = None  # None: eq. (39) by self.allocator; see set_fin_allocation
+        self._pending = None  # (measurement, drifts, thrust, h) between demand() and apply()
         # input gains g_u = 1/m_u, g_w = 1/m_w, g_q = 1/I_q of eq. (23)
         self.g_u = 1.0 / params.m_u
         self.g_w = 1.0 / params.m_w
@@ -272,16 +283,6 @@ class _TrackingController(abc.ABC):
     def set_stuck_fins(self, stuck_fins: Mapping[int, float] | None) -> None:
         """Tell the allocator which fins are stuck, {fin number 1..4: angle rad}."""
         self.allocator.set_stuck_fins(stuck_fins)
-
-    def set_fin_allocation(self, allocate=None) -> None:
-        """Replace eq. (39) by ``allocate(tau_qd, u_hat) -> (fins, status)``; None restores (39).
-
-        A hook for extensions beyond the paper (the 6-DOF policy allocates tau_qd together with
-        roll and yaw demands). The observers are fed the fins it returns, as with (39).
-        """
-        if allocate is not None and not callable(allocate):
-            raise ValueError(f"allocate must be callable or None, got {allocate!r}")
-        self._fin_allocation = allocate
 
     def reset(self, measurement: Measurement) -> None:
         """Start a run at ``measurement``: observers from the initial estimates, integrals zero.
@@ -309,8 +310,13 @@ class _TrackingController(abc.ABC):
         """The last step's internal signals, as floats (keys: :data:`DIAGNOSTIC_KEYS`)."""
         return {key: getattr(self.state, key) for key in DIAGNOSTIC_KEYS}
 
-    def step(self, measurement: Measurement) -> Command:
-        """One control step: the thrust and fin angles for the interval that starts now."""
+    def demand(self, measurement: Measurement) -> Demand:
+        """The first half of a control step: the thrust and the pitch moment tau_qd the laws ask for.
+
+        The fins that are to deliver tau_qd come from an allocation, eq. (39) (:meth:`step`) or
+        another (the 6-DOF policy allocates it with roll and yaw demands); :meth:`apply` hands them
+        back, which completes the step.
+        """
         meas = _check(measurement)
         if not self.state.initialised:
             self.reset(meas)
@@ -323,14 +329,30 @@ class _TrackingController(abc.ABC):
         self._kinematics(st, meas, h)
         drift = self._observe(st, meas)
         thrust = self._laws(st, meas, drift, h)
-        allocate = self.allocator.allocate if self._fin_allocation is None else self._fin_allocation
-        fins, status = allocate(st.tau_qd, st.u_hat)
+        self._pending = (meas, drift, thrust, h)
+        return Demand(thrust, st.tau_qd, st.u_hat)
+
+    def apply(self, fins, status) -> np.ndarray:
+        """The second half of a control step: the allocated ``fins`` (rad) and the allocation's
+        ``status``; returns the fin commands (slewed where ControlOptions.fin_slew_limit says),
+        whose force and moment, eq. (4), the disturbance observers (24)-(26) take."""
+        if self._pending is None:
+            raise RuntimeError("apply() needs the demand() of the same step first")
+        meas, drift, thrust, h = self._pending
+        self._pending = None
+        st = self.state
         fins = self._slewed(st, meas, fins, h)
         self._dob_rates(st, meas, drift, thrust, fins)
         st.alloc_status = float(status)
         st.first = False
         st.t_prev = meas.t
-        return Command(thrust, fins)
+        return fins
+
+    def step(self, measurement: Measurement) -> Command:
+        """One control step of the paper's controller: the demands, eq. (39)'s fins, the command."""
+        demand = self.demand(measurement)
+        fins, status = self.allocator.allocate(demand.tau_qd, demand.u_hat)
+        return Command(demand.thrust, self.apply(fins, status))
 
     # stages of a step ----------------------------------------------------------------------
     def _advance(self, st: ControllerState, h: float) -> None:

@@ -253,7 +253,7 @@ class InvertedFlightPolicy:
         )
         self.name = self.inner.name
         if trim_start and self.trim_references.fins is not None:
-            K, _, N = speed**2 * (self.inner.allocator3.B @ np.array(self.trim_references.fins))
+            K, _, N = speed**2 * (self.inner.allocator.B @ np.array(self.trim_references.fins))
             self.inner.lateral_hold.set_initial_demands(K, N)
 
     def _steer_with_roll(self, stuck, speed: float, axis_weights, lateral_gains):
@@ -294,7 +294,7 @@ class InvertedFlightPolicy:
         free fins the roll reference adds the
         :class:`~xauv_mj.control.six_dof.roll_steering.RollSteering` offset for the last step's yaw demand
         N_d (none at the first step)."""
-        hold, allocator = self.inner.lateral_hold, self.inner.allocator3
+        hold, allocator = self.inner.lateral_hold, self.inner.allocator
         if self.path_trims is None:
             w = min(max(t / REFERENCE_BLEND, 0.0), 1.0)
             a, b = self.trim_references, self.level_references
