@@ -27,6 +27,7 @@ import inspect
 
 from xauv_mj.tasks import mujoco, mujoco_6dof, paper
 from xauv_mj.tasks.base import CONTROL_TIMESTEP
+from xauv_mj.tasks.common import check_options
 from xauv_mj.tasks.scenarios import SCENARIOS, STEADY_STATE_START, SWEEP_ANGLES_DEG, Scenario
 
 _PLANT_MODULES = {"mujoco": mujoco, "mujoco-6dof": mujoco_6dof, "paper": paper}
@@ -58,6 +59,12 @@ def check_plant(plant: str) -> str:
 def plant_module(plant: str):
     """The module of ``plant``: its ``SUITE`` and ``make_physics(scenario)``."""
     return _PLANT_MODULES[check_plant(plant)]
+
+
+def options(plant: str, task_name: str) -> dict:
+    """The options ``task_name`` takes on ``plant`` and their defaults (its factory's keywords)."""
+    factory = plant_module(plant).SUITE[task_name]
+    return {k: p.default for k, p in inspect.signature(factory).parameters.items()}
 
 
 def describe(task_name: str) -> str:
@@ -92,10 +99,7 @@ def load(plant: str, task_name: str, task_kwargs: dict | None = None, environmen
         )
     factory = suite[task_name]
     task_kwargs = dict(task_kwargs or {})
-    accepted = inspect.signature(factory).parameters
-    unknown = sorted(set(task_kwargs) - set(accepted))
-    if unknown:
-        raise ValueError(f"task {task_name!r} takes no keyword(s) {unknown}; it accepts {sorted(accepted)}.")
+    check_options(task_name, task_kwargs, options(plant, task_name))
     if environment_kwargs is not None:
         task_kwargs["environment_kwargs"] = environment_kwargs
     return factory(**task_kwargs)
@@ -113,6 +117,7 @@ __all__ = [
     "TAGS",
     "TASK_NAMES",
     "describe",
+    "options",
     "check_plant",
     "plant_module",
     "load",

@@ -27,7 +27,8 @@ Linear velocities are left out by default: the paper's Assumption 3 (velocity se
 :mod:`xauv_mj.sensors.presets`; any other preset measures position, pitch, rates and fin angles
 through :class:`xauv_mj.sensors.suite.SensorSuite` (noise, sample rates, the fused acoustic fix)
 and limits the fin servos' slew rate. ``faults`` are :class:`xauv_mj.vehicle.faults.Fault` that
-strike during the run; ``dvl_outages`` are the (start, end) s intervals without a DVL.
+strike during the run; ``dvl_outages`` are the (start, end) s intervals without a DVL; a
+``schedule`` (xauv_mj/tasks/fault_tasks.py) draws an episode's fault from the task's random state.
 
 Actions: ``[thrust (N), fin1, fin2, fin3, fin4 (rad)]`` bounded by Remark 1's limits (the MJCF
 ctrlrange). The reward is dm_control's gaussian ``rewards.tolerance`` of the position error (as
@@ -47,7 +48,8 @@ from dm_env import specs
 from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.errors import ACTION_NAMES
 from xauv_mj.sensors.presets import sensor_preset
-from xauv_mj.sensors.suite import SensorSuite
+from xauv_mj.sensors.suite import SensorSuite, check_outages
+from xauv_mj.tasks.fault_tasks import DVL
 from xauv_mj.tasks.reward_kernel import GaussianTolerance
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.disturbances import disturbance_case
@@ -96,6 +98,7 @@ class TrackingTask(control.Task):
         sensors: Any = "ideal",
         faults: tuple[Fault, ...] = (),
         dvl_outages: tuple[tuple[float, float], ...] = (),
+        schedule: Any = None,
         initial_roll: float = 0.0,
     ):
         self.initial_roll = check_initial_roll(initial_roll, free)
@@ -111,28 +114,36 @@ class TrackingTask(control.Task):
         self.perturbation = None  # this episode's plant perturbation (scenario.uncertainty > 0)
         high = np.array([params.thrust_max] + [params.fin_max] * 4)
         self._action_spec = specs.BoundedArray((5,), np.float64, -high, high, name="\t".join(ACTION_NAMES))
-        self._setup_sensors_and_faults(sensors, faults, dvl_outages)
+        self._setup_sensors_and_faults(sensors, faults, dvl_outages, schedule)
 
-    def _setup_sensors_and_faults(self, sensors, faults, dvl_outages) -> None:
-        """The sensor suite (None for the ideal preset) and the actuator stage (None when unneeded)."""
+    def _setup_sensors_and_faults(self, sensors, faults, dvl_outages, schedule) -> None:
+        """The sensor suite (None for the ideal preset without DVL outages) and the actuator stage
+        (None when unneeded); ``schedule`` draws the fault of each episode (xauv_mj/tasks/fault_tasks.py)."""
         self.sensors = sensor_preset(sensors)
-        self.faults = tuple(faults)
-        for fault in self.faults:
+        self._fixed_faults = tuple(faults)
+        for fault in self._fixed_faults:
             if not isinstance(fault, Fault):
                 raise ValueError(f"faults must be Fault objects, got {fault!r}")
+        self._fixed_outages = check_outages(dvl_outages)
+        self.schedule = schedule
+        self.faults = self._fixed_faults  # this episode's, drawn at each initialize_episode
+        self.dvl_outages = self._fixed_outages
         self._suite = None
-        if not self.sensors.is_ideal or dvl_outages:
-            self._suite = SensorSuite(
-                self.sensors, self._random, free=self.free, dvl_outages=dvl_outages, params=self.params
-            )
+        if not self.sensors.is_ideal or dvl_outages or (schedule is not None and schedule.kind == DVL):
+            self._suite = SensorSuite(self.sensors, self._random, free=self.free, params=self.params)
         self._actuators = None
-        if self.faults or math.isfinite(self.sensors.servo_rate_limit):
+        if faults or schedule is not None or math.isfinite(self.sensors.servo_rate_limit):
             self._actuators = ActuatorFaults(
-                self.faults,
                 servo_rate_limit=self.sensors.servo_rate_limit,
                 fin_max=self.params.fin_max,
                 timestep=CONTROL_TIMESTEP,
             )
+
+    @property
+    def strikes_faults(self) -> bool:
+        """Whether an episode strikes an actuator fault or loses the DVL (the controller is not
+        told which or when; a policy may only decide from this whether to run a detector)."""
+        return bool(self._fixed_faults or self._fixed_outages or self.schedule is not None)
 
     @property
     def random(self) -> np.random.RandomState:
@@ -152,6 +163,11 @@ class TrackingTask(control.Task):
         return state
 
     def initialize_episode(self, physics) -> None:
+        # The episode's fault is drawn first, as the task's first use of its random state.
+        faults, outages = (), ()
+        if self.schedule is not None:
+            faults, outages = self.schedule.draw(self._random, self.scenario.time_limit)
+        self.faults, self.dvl_outages = self._fixed_faults + faults, self._fixed_outages + outages
         physics.set_disturbance(self._disturbance)
         physics.set_stuck_fins(self.scenario.stuck_fin_map)
         physics.set_fin_effectiveness(None)  # a fin_loss fault of the last episode is undone
@@ -164,9 +180,9 @@ class TrackingTask(control.Task):
         else:
             physics.set_planar_state(state)
         if self._suite is not None:
-            self._suite.reset_state()
+            self._suite.reset_state(self._random, self.dvl_outages)
         if self._actuators is not None:
-            self._actuators.reset()
+            self._actuators.reset(self.faults)
 
     def before_step(self, action, physics) -> None:
         """Send ``action`` to the actuators: the physics checks it by name and shape, and the

@@ -1,11 +1,11 @@
 """Tasks with faults that strike during the run, unannounced: fin jam, runaway, lift loss, thrust loss, DVL failure.
 
-Each runs the paper's nominal sinusoid (Section 4.2) and takes the shared keywords (time_limit,
-random, observe_velocities, trajectory, params, environment_kwargs, sensors, current, uncertainty,
-fin_stall) plus its own:
+Each runs the paper's nominal sinusoid (Section 4.2) and takes every task's options (xauv_mj/tasks/common.py)
+plus its own:
 
 - ``fault_time`` (s, default 60): when the fault strikes; ``"random"`` draws it uniformly in
-  [30 s, 0.8 time limit] from the task's seed (Monte Carlo runs pass ``random=seed``);
+  [30 s, 0.8 time limit] from the task's random state at every episode (Monte Carlo runs pass
+  ``random=seed``; Gymnasium's ``reset(seed=...)`` reseeds it);
 - ``fin`` (1..4, fin tasks): the faulty fin.
 
 The scenario holds no stuck fins: the controller is not told (a detector must find the fault).
@@ -13,10 +13,11 @@ The scenario holds no stuck fins: the controller is not told (a detector must fi
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from xauv_mj.errors import check_fin_number
-from xauv_mj.tasks.scenarios import SCENARIOS, Scenario, with_conditions
 from xauv_mj.vehicle.faults import Fault, check_fault_time
 
 DEFAULT_FAULT_TIME = 60.0  # s, the issue's fin 1 jam "at t = 60 s"
@@ -24,24 +25,7 @@ _RANDOM_FAULT_START = 30.0  # s, earliest drawn fault time: the start transient 
 _DVL_DROPOUTS = 4  # intermittent DVL dropouts before the permanent failure
 _DVL_DROPOUT_SECONDS = (0.5, 3.0)  # s, range of a dropout's length (bottom lock lost, then regained)
 _DVL_DROPOUT_WINDOW = (10.0, 55.0)  # s, when the dropouts start
-
-
-def _random_state(random) -> np.random.RandomState:
-    return random if isinstance(random, np.random.RandomState) else np.random.RandomState(random)
-
-
-def _fault_time(fault_time, time_limit: float, rng: np.random.RandomState) -> float:
-    if isinstance(fault_time, str):
-        if fault_time != "random":
-            raise ValueError(f"fault_time must be a number (s) or 'random', got {fault_time!r}")
-        latest = 0.8 * time_limit
-        if latest <= _RANDOM_FAULT_START:
-            raise ValueError(
-                f"fault_time='random' draws in [{_RANDOM_FAULT_START:g}, 0.8 time_limit] s and needs a "
-                f"time_limit above {_RANDOM_FAULT_START / 0.8:g} s, got time_limit={time_limit!r}"
-            )
-        return float(rng.uniform(_RANDOM_FAULT_START, latest))
-    return fault_time
+DVL = "dvl"  # the schedule kind of the DVL failure (no actuator fault)
 
 
 def dvl_outages(fail_time: float, rng: np.random.RandomState) -> tuple[tuple[float, float], ...]:
@@ -53,67 +37,69 @@ def dvl_outages(fail_time: float, rng: np.random.RandomState) -> tuple[tuple[flo
     return (*out, (float(fail_time), float("inf")))
 
 
-def register_fault_tasks(suite, make_environment) -> None:
-    """Add fin_jam, fin_runaway, fin_loss, thrust_loss and dvl_failure to ``suite`` (tag 'fault')."""
-    nominal: Scenario = SCENARIOS["nominal"]
+@dataclasses.dataclass(frozen=True)
+class FaultSchedule:
+    """The fault an episode of a fault task strikes: its kind (a :data:`~xauv_mj.vehicle.faults.FAULT_KINDS`
+    entry, or :data:`DVL`), its time (s, or ``"random"``), fin and value (xauv_mj/vehicle/faults.py)."""
 
-    def build(kind, value, doc, default_sensors="ideal", default_fin=1):
-        def factory(
-            fault_time=DEFAULT_FAULT_TIME,
-            fin=default_fin,
-            time_limit=None,
-            random=None,
-            observe_velocities=False,
-            trajectory=None,
-            params=None,
-            environment_kwargs=None,
-            sensors=default_sensors,
-            current=None,
-            uncertainty=None,
-            fin_stall=None,
-            scenery=True,
-        ):
-            rng = _random_state(random)
-            limit = nominal.time_limit if time_limit is None else time_limit
-            t_f = _fault_time(fault_time, limit, rng)
-            faults, outages = (), ()
-            if kind == "dvl":
-                outages = dvl_outages(check_fault_time(t_f, limit), rng)
-            else:
-                faults = (Fault(kind, t_f, check_fin_number(fin), value),)
-            return make_environment(
-                with_conditions(nominal, current=current, uncertainty=uncertainty, fin_stall=fin_stall),
-                time_limit=time_limit,
-                random=rng,
-                observe_velocities=observe_velocities,
-                trajectory=trajectory,
-                params=params,
-                environment_kwargs=environment_kwargs,
-                sensors=sensors,
-                faults=faults,
-                dvl_outages=outages,
-                scenery=scenery,
-            )
+    kind: str
+    time: float | str
+    fin: int = 1
+    value: float = 1.0
 
-        factory.__doc__ = doc
-        return factory
+    def check(self, time_limit: float) -> FaultSchedule:
+        """The schedule if it fits an episode of ``time_limit`` (s); else ValueError naming the value."""
+        check_fin_number(self.fin)
+        if isinstance(self.time, str):
+            if self.time != "random":
+                raise ValueError(f"fault_time must be a number (s) or 'random', got {self.time!r}")
+            if 0.8 * time_limit <= _RANDOM_FAULT_START:
+                raise ValueError(
+                    f"fault_time='random' draws in [{_RANDOM_FAULT_START:g}, 0.8 time_limit] s and needs a "
+                    f"time_limit above {_RANDOM_FAULT_START / 0.8:g} s, got time_limit={time_limit!r}"
+                )
+        else:
+            check_fault_time(self.time, time_limit)
+        return self
 
-    tasks = {
-        "fin_jam": build("jam", 1.0, "fin 1 jams at t = 60 s at whatever angle it has (unannounced)"),
-        "fin_runaway": build(
-            "runaway", 1.0, "fin 1 runs away to +30 deg hard-over at t = 60 s (unannounced)"
-        ),
-        "fin_loss": build("loss", 0.5, "fin 1 loses half its lift at t = 60 s (unannounced)"),
-        "thrust_loss": build(
-            "thrust_loss", 0.5, "the thruster loses half its thrust at t = 60 s (unannounced)"
-        ),
-        "dvl_failure": build(
-            "dvl",
-            0.0,
-            "realistic sensors; the DVL drops out 4 times, then fails for good at t = 60 s",
-            "realistic",
-        ),
-    }
-    for name, factory in tasks.items():
-        factory.__name__ = factory.__qualname__ = name
-        suite.add("fault")(factory)
+    def draw(self, rng: np.random.RandomState, time_limit: float):
+        """(faults, DVL outages) of one episode: the fault time drawn from ``rng`` if random, then
+        (DVL failure) the dropouts before it."""
+        t = self.time
+        if t == "random":
+            t = float(rng.uniform(_RANDOM_FAULT_START, 0.8 * time_limit))
+        if self.kind == DVL:
+            return (), dvl_outages(t, rng)
+        return (Fault(self.kind, t, self.fin, self.value),), ()
+
+
+# name: (kind, value, description, default sensors)
+FAULT_TASKS = {
+    "fin_jam": ("jam", 1.0, "fin 1 jams at t = 60 s at whatever angle it has (unannounced)", "ideal"),
+    "fin_runaway": (
+        "runaway",
+        1.0,
+        "fin 1 runs away to +30 deg hard-over at t = 60 s (unannounced)",
+        "ideal",
+    ),
+    "fin_loss": ("loss", 0.5, "fin 1 loses half its lift at t = 60 s (unannounced)", "ideal"),
+    "thrust_loss": (
+        "thrust_loss",
+        0.5,
+        "the thruster loses half its thrust at t = 60 s (unannounced)",
+        "ideal",
+    ),
+    "dvl_failure": (
+        DVL,
+        0.0,
+        "realistic sensors; the DVL drops out 4 times, then fails for good at t = 60 s",
+        "realistic",
+    ),
+}
+FIN_FAULT_KINDS = ("jam", "runaway", "loss")  # the kinds that strike a fin (the ``fin`` option)
+
+
+def fault_options(kind: str) -> dict:
+    """The options of a fault task of ``kind`` and their defaults: ``fault_time`` and, for a fin
+    fault, ``fin``."""
+    return {"fault_time": DEFAULT_FAULT_TIME, **({"fin": 1} if kind in FIN_FAULT_KINDS else {})}

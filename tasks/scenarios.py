@@ -147,6 +147,27 @@ def stuck_sweep(angle_deg: float = 0.0, fin: int = 1) -> Scenario:
     )
 
 
+def stuck_set(fins=(), disturbance: int = 0) -> Scenario:
+    """Any set of stuck fins, ``fins`` {fin 1..4: angle deg} (or (fin, deg) pairs), known before
+    launch, under disturbance case ``disturbance`` (0-3), xi = 0.5: the 6-DOF trim map's grid."""
+    pairs = fins.items() if isinstance(fins, Mapping) else fins
+    try:
+        stuck = sorted((check_fin_number(f), float(a)) for f, a in pairs)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"fins must be {{fin 1..4: angle deg}}, got {fins!r} ({e})") from None
+    for fin, angle in stuck:
+        _check_real(f"stuck angle of fin {fin} (deg)", angle)
+        if not -30.0 <= angle <= 30.0:
+            raise ValueError(f"stuck angle of fin {fin} must be within [-30, 30] deg, got {angle!r}")
+    text = " ".join(f"{f}:{a:+g}" for f, a in stuck) or "none"
+    return Scenario(
+        "stuck",
+        f"fins {text} deg stuck, disturbance case {disturbance}",
+        disturbance_case=disturbance,
+        stuck_fins=_stuck(*stuck),
+    )
+
+
 def random_start() -> Scenario:
     """The nominal sinusoid from a start perturbed with the task's seed (a learning-style task)."""
     return Scenario(

@@ -71,6 +71,7 @@ def test_a_random_fault_time_is_drawn_from_the_seed_inside_the_episode():
 
     def fault_time(seed):
         env = tasks.load("mujoco", "fin_jam", task_kwargs={"fault_time": "random", "random": seed})
+        env.reset()  # drawn when the episode starts
         return env.task.faults[0].time
 
     # The draw window is [30 s, 0.8 x 150 s]; the same seed draws the same time.

@@ -223,6 +223,7 @@ def test_registry_holds_the_paper_scenarios_on_every_plant():
         "case8",
         "case8_xi1",
         "stuck_sweep",
+        "stuck",
         "random_start",
     }
     faults = {"fin_jam", "fin_runaway", "fin_loss", "thrust_loss", "dvl_failure"}
@@ -230,7 +231,7 @@ def test_registry_holds_the_paper_scenarios_on_every_plant():
     for plant in ("mujoco", "mujoco-6dof", "paper"):
         extra = conditions | ({"cross_current"} if plant == "mujoco-6dof" else set())
         assert {n for d, n in tasks.ALL_TASKS if d == plant} == expected | faults | extra
-    assert {n for d, n in tasks.PAPER_TASKS if d == "paper"} == expected - {"random_start"}
+    assert {n for d, n in tasks.PAPER_TASKS if d == "paper"} == expected - {"random_start", "stuck"}
     # Table 2 and Section 4.3 as data.
     sc = tasks.SCENARIOS
     assert sc["case7"].stuck_fin_map == {1: pytest.approx(30 * _DEG)}

@@ -95,13 +95,27 @@ def test_fault_time_outside_the_episode_is_refused():
         tasks.load("mujoco", "fin_jam", task_kwargs={"fin": 0})
 
 
+def _drawn_fault_time(seed) -> float:
+    env = tasks.load("mujoco", "fin_jam", task_kwargs={"fault_time": "random", "random": seed})
+    env.reset()  # the fault of an episode is drawn when it starts
+    return env.task.faults[0].time
+
+
 def test_random_fault_time_comes_from_the_seed():
-    times = [
-        tasks.load("mujoco", "fin_jam", task_kwargs={"fault_time": "random", "random": s}).task.faults[0].time
-        for s in (1, 1, 2)
-    ]
+    times = [_drawn_fault_time(s) for s in (1, 1, 2)]
     assert times[0] == times[1] != times[2]
     assert all(30.0 <= t <= 120.0 for t in times)
+
+
+def test_each_episode_draws_its_own_fault_time_from_the_task_random_state():
+    env = tasks.load("mujoco", "fin_jam", task_kwargs={"fault_time": "random", "random": 1})
+    env.reset()
+    first = env.task.faults[0].time
+    env.reset()  # the same random state, drawn on: another episode, another time
+    assert env.task.faults[0].time != first
+    env.task._random = np.random.RandomState(1)  # what Gymnasium's reset(seed=1) does (shimmy)
+    env.reset()
+    assert env.task.faults[0].time == first
 
 
 def test_a_damaged_fin_gives_the_stated_fraction_of_its_lift():

@@ -152,7 +152,11 @@ class ControllerPolicy:
         against its own)."""
         task = env.task
         sensors = getattr(task, "sensors", None)
-        if "fault_detection" not in kwargs and sensors is not None and (task.faults or not sensors.is_ideal):
+        if (
+            "fault_detection" not in kwargs
+            and sensors is not None
+            and (task.strikes_faults or not sensors.is_ideal)
+        ):
             # the detector runs on every task with real sensors or faults, never on the paper's ideal ones
             ideal_fins = getattr(env.physics, "ideal_fins", True)  # the paper plant's fins follow at once
             kwargs["fault_detection"] = DetectorSettings(

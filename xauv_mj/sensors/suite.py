@@ -62,7 +62,7 @@ def check_outages(outages: Sequence[tuple[float, float]]) -> tuple[tuple[float, 
 
 
 class SensorSuite:
-    """The measured observation of a plant under ``preset``; ``dvl_outages`` are (start, end) s."""
+    """The measured observation of a plant under ``preset``."""
 
     def __init__(
         self,
@@ -74,19 +74,20 @@ class SensorSuite:
         params: VehicleParams = VehicleParams(),
     ):
         self.preset = preset
-        self.random = random
         self.free = bool(free)
-        self.dvl_outages = check_outages(dvl_outages)
         self.params = params
-        self.reset_state()
+        self.reset_state(random, dvl_outages)
 
     def command(self, thrust: float) -> None:
         """The thrust (N) the vehicle commanded for the next interval: the model-aided position filter's input."""
         check_finite("commanded thrust", thrust)
         self._thrust = min(max(float(thrust), -self.params.thrust_max), self.params.thrust_max)
 
-    def reset_state(self) -> None:
-        """Forget every sample (the next read samples every sensor)."""
+    def reset_state(self, random: np.random.RandomState, dvl_outages=()) -> None:
+        """Start an episode: forget every sample (the next read samples every sensor), draw the
+        noise from ``random`` (the task's) and lose the DVL over ``dvl_outages``, (start, end) s."""
+        self.random = random
+        self.dvl_outages = check_outages(dvl_outages)
         p = self.preset
         self._holds = {
             name: Hold(rate)

@@ -64,13 +64,14 @@ class ActuatorFaults:
     """Applies the servo rate limit and the faults to each action before the physics sees it."""
 
     def __init__(self, faults=(), *, servo_rate_limit: float = math.inf, fin_max: float, timestep: float):
-        self.faults = tuple(faults)
         self.servo_rate_limit = float(servo_rate_limit)
         self.timestep = float(timestep)  # s, how long each command is held (the control timestep)
         self.fin_max = float(fin_max)
-        self.reset()
+        self.reset(faults)
 
-    def reset(self) -> None:
+    def reset(self, faults=()) -> None:
+        """Start an episode with the ``faults`` it strikes."""
+        self.faults = tuple(faults)
         self._fins = None  # the rate-limited fin commands of the last step, rad
         self.active: list[Fault] = []
 
