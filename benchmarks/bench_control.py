@@ -19,10 +19,10 @@ import numpy as np
 from xauv_mj import tasks
 from xauv_mj.control.paper.allocation import FinAllocator
 from xauv_mj.control.paper.controllers import CONTROLLERS, Measurement, make_controller
-from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.registry import make_policy
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import runner
-from xauv_mj.experiments.runner import run_episode
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import run_episode, simulate
 from xauv_mj.vehicle.params import VehicleParams
 
 ERRATA_VARIANTS = {
@@ -45,9 +45,9 @@ TABLE2 = ("nominal", "case1", "case2", "case3", "case4", "case5", "case6", "case
 def paper_run(
     task: str = "nominal", controller: str = "proposed", *, environment_kwargs=None, **policy_kwargs
 ):
-    """The log of a 150 s run of ``task`` on the paper plant (the runner, as every run)."""
+    """The log of a 150 s run of ``task`` on the paper plant (the loop every episode runs)."""
     env = tasks.load("paper", task, task_kwargs={"time_limit": 150.0}, environment_kwargs=environment_kwargs)
-    return run_episode(env, ControllerPolicy.for_environment(env, controller, **policy_kwargs))
+    return run_episode(env, make_policy(controller, env, **policy_kwargs))
 
 
 def _row(log) -> str:
@@ -60,7 +60,8 @@ def _row(log) -> str:
 def _as_printed_row() -> str:
     """E1 + E2: the plant and the controller's model both with the printed Table 1 values."""
     try:
-        return _row(runner.run("nominal", "proposed", "paper", params=VehicleParams.as_printed()).log)
+        episode = Episode("nominal", "paper", "proposed", options={"params": VehicleParams.as_printed()})
+        return _row(simulate(episode).log)
     except DivergenceError as exc:
         return f"diverged: {exc}"
 
@@ -71,7 +72,7 @@ def errata_table() -> None:
     for name in ("proposed", "smc"):
         print(f"\n{name}: Section 4.2 nominal run under each reading\n{head}")
         for label, opts in ERRATA_VARIANTS.items():
-            print(f"{label:46s} {_row(paper_run(controller=name, options=opts))}")
+            print(f"{label:46s} {_row(paper_run(controller=name, **opts))}")
     print(f"{'proposed, E1+E2 as printed (plant + model)':46s} {_as_printed_row()}")
     for name in CONTROLLERS:
         print(f"\n{name}: Table 2 and Section 4.3 cases\n{head}")
@@ -79,7 +80,7 @@ def errata_table() -> None:
             print(f"{task:46s} {_row(paper_run(task, name))}")
     print(f"\nproposed, fin angles in degrees inside the cost (39) (unit-slip experiment)\n{head}")
     for task in ("nominal", "case4", "case8", "case8_xi1"):
-        print(f"{task:46s} {_row(paper_run(task, options=dict(allocation_units='deg')))}")
+        print(f"{task:46s} {_row(paper_run(task, allocation_units='deg'))}")
     print()
     for dt in (0.01, 0.05):
         log = paper_run(environment_kwargs={"control_timestep": dt})
@@ -104,7 +105,7 @@ def _per_item(run, items, repeats: int, setup=None) -> float:
 def record_nominal(seconds: float) -> dict:
     """Measurements and allocation requests of the nominal run on the paper plant."""
     env = tasks.load("paper", "nominal", task_kwargs={"time_limit": seconds})
-    log = run_episode(env, ControllerPolicy.for_environment(env))
+    log = run_episode(env, make_policy("proposed", env))
     fields = list(zip(*(log[k].tolist() for k in ("t", "x", "z", "theta", "q")), log["fins"]))
     return {
         "duration": float(log["t"][-1]),

@@ -13,25 +13,18 @@ import argparse
 import math
 import time
 
-from xauv_mj import tasks
-from xauv_mj.control.noise_robust import policy_arguments
-from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control import registry
+from xauv_mj.experiments.episode import Episode
 
 
 def episode(controller: str, seed: int, hours: float) -> tuple[dict, float, float]:
     """(the detector's faults, simulated s, wall s) of one fault-free realistic episode."""
-    env = tasks.load(
-        "mujoco",
-        "nominal",
-        task_kwargs={"sensors": "realistic", "random": seed, "time_limit": 3600.0 * hours},
-    )
-    name, kwargs = policy_arguments(controller)
-    policy = ControllerPolicy.for_environment(env, name, **kwargs)
+    env, policy = Episode("nominal", "mujoco", controller, seed, 3600.0 * hours, "realistic").build()
     t0 = time.perf_counter()
     ts = env.reset()
     while not ts.last():
         ts = env.step(policy(ts))
-    return dict(policy.detector.faults), env.physics.time(), time.perf_counter() - t0
+    return dict(registry.detector(policy).faults), env.physics.time(), time.perf_counter() - t0
 
 
 def main() -> None:
@@ -39,7 +32,9 @@ def main() -> None:
     ap.add_argument("--hours", type=float, default=10.0, help="simulated hours in all (default 10)")
     ap.add_argument("--episode-hours", type=float, default=1.0, help="hours per episode (default 1)")
     ap.add_argument(
-        "--controller", default="robust", help="robust (the noise-robust variant) | proposed | pid | smc"
+        "--controller",
+        default="robust",
+        help="a policy: robust (the noise-robust variant) | proposed | pid | smc | auto",
     )
     args = ap.parse_args()
     n = math.ceil(args.hours / args.episode_hours)

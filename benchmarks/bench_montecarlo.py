@@ -27,7 +27,7 @@ from xauv_mj.experiments import montecarlo as mc
 
 def throughput(task: str, episodes: int, jobs: int, backend: str, first_seed: int) -> dict[str, float]:
     """Wall time of ``episodes`` fresh episodes with ``jobs`` workers, its steady rate and start-up."""
-    plan = mc.plan(task, episodes, plants=("mujoco",), controllers=("proposed",), first_seed=first_seed)
+    plan = mc.plan(task, episodes, plants=("mujoco",), policies=("proposed",), first_seed=first_seed)
     finished = []
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()

@@ -22,7 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from xauv_mj.experiments import ghosts, render, runner
+from xauv_mj.experiments import ghosts, render
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 
 PLANTS = ("mujoco", "mujoco-6dof", "paper")
 TASK = "case5"  # the plants part by metres: the follow camera zooms out, the trails separate
@@ -33,7 +35,7 @@ _HIDDEN_GROUP = 5  # a geom group MuJoCo's default options do not draw
 
 def episode_logs(seconds: float = 150.0) -> dict:
     """The logs of TASK on the three plants with the proposed controller."""
-    return {p: runner.run(TASK, "proposed", p, time_limit=seconds).log for p in PLANTS}
+    return {p: simulate(Episode(TASK, p, "proposed", duration=seconds)).log for p in PLANTS}
 
 
 def _median_fps(video: ghosts.ComparisonVideo, frames: np.ndarray, **kwargs) -> float:

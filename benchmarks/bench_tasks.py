@@ -21,8 +21,9 @@ import time
 import numpy as np
 
 from xauv_mj import tasks
-from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.experiments import render, runner
+from xauv_mj.experiments import render
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import run_episode
 
 
 class _Zero:
@@ -33,17 +34,16 @@ class _Zero:
 
 
 def closed_loop(plant: str, seconds: float, controller: str = "proposed", repeats: int = 2) -> dict:
-    """Wall time of one episode, and how it splits: physics, task + dm_control, runner log, controller."""
+    """Wall time of one episode, and how it splits: physics, task + dm_control, the log, controller."""
     best = dict(full=math.inf, zero=math.inf, env=math.inf, physics=math.inf)
     for _ in range(repeats):
-        # headless, as runner.run and the Monte Carlo build it (the scene's visual geoms left out)
-        env = runner.make_environment("nominal", plant, time_limit=seconds, task_kwargs={"scenery": False})
-        policy = ControllerPolicy.for_environment(env, controller)
+        # headless, as every episode that is not filmed is built (the scene's visual geoms left out)
+        env, policy = Episode("nominal", plant, controller, duration=seconds).build()
         t0 = time.perf_counter()
-        log = runner.run_episode(env, policy)
+        log = run_episode(env, policy)
         best["full"] = min(best["full"], time.perf_counter() - t0)
         t0 = time.perf_counter()
-        runner.run_episode(env, _Zero())
+        run_episode(env, _Zero())
         best["zero"] = min(best["zero"], time.perf_counter() - t0)
         ts = env.reset()
         a = np.zeros(5)
@@ -85,7 +85,7 @@ def _fps(fn, n: int) -> tuple[float, float]:
 
 def rendering(width: int = 640, height: int = 480, frames: int = 40) -> dict:
     """Frames per second of the episode video's frames (scene, desired path, trail, fin close-up, overlay)."""
-    env = runner.make_environment("nominal", "mujoco", time_limit=10.0)
+    env = Episode("nominal", "mujoco", duration=10.0).environment(scenery=True)
     env.reset()
     video = render.EpisodeVideo(
         env,

@@ -31,7 +31,7 @@ from xauv_mj.tasks.common import check_options
 from xauv_mj.tasks.scenarios import SCENARIOS, STEADY_STATE_START, SWEEP_ANGLES_DEG, Scenario
 
 _PLANT_MODULES = {"mujoco": mujoco, "mujoco-6dof": mujoco_6dof, "paper": paper}
-PLANTS = tuple(_PLANT_MODULES)  # the one list of plant names: suite, runner, CLI and reproduction
+PLANTS = tuple(_PLANT_MODULES)  # the one list of plant names: suite, episodes, CLI and reproduction
 
 
 def _get_tasks(tag: str | None) -> tuple[tuple[str, str], ...]:

@@ -63,6 +63,12 @@ _REWARD = GaussianTolerance(lower=0.0, upper=0.05, margin=HullGeometry().length,
 _DEG = math.pi / 180.0
 
 
+def position_error(e_x: float, e_y: float, e_z: float) -> float:
+    """The distance (m) of the error (e_x, e_y, e_z) of :meth:`TrackingTask.tracking_error`: the
+    error every front end reports (on the 6-DOF plant the lateral deviation counts)."""
+    return math.hypot(e_x, e_y, e_z)
+
+
 def default_trajectory() -> Sinusoid:
     """The paper's sinusoid x_d = t, z_d = 10 + sin(0.1 t) (Section 4.2)."""
     return Sinusoid()
@@ -251,15 +257,20 @@ class TrackingTask(control.Task):
         obs["dvl_valid"] = measured["dvl_valid"]
         return obs
 
-    def tracking_error(self, physics) -> tuple[float, float, float]:
-        """The true position's error (x - x_d, y, z - z_d), m: the lateral deviation y is the free
-        tasks' (the path lies in the plane y = 0); 0 on the planar and paper plants."""
+    def tracking(self, physics) -> tuple[list[float], tuple[float, float], tuple[float, float, float]]:
+        """The true position (x, y, z), the reference (x_d, z_d) and the error (x - x_d, y, z - z_d),
+        m: the lateral deviation y is the free tasks' (the path lies in the plane y = 0); 0 on the
+        planar and paper plants."""
         _, (x, y, z), (x_d, z_d) = self._readout(physics)
-        return x - x_d, (y if self.free else 0.0), z - z_d
+        return [x, y, z], (x_d, z_d), (x - x_d, (y if self.free else 0.0), z - z_d)
+
+    def tracking_error(self, physics) -> tuple[float, float, float]:
+        """The true position's error (x - x_d, y, z - z_d), m (:meth:`tracking`)."""
+        return self.tracking(physics)[2]
 
     def position_error(self, physics) -> float:
         """Distance from the reference, m (vertical plane; the free tasks add the lateral deviation)."""
-        return math.hypot(*self.tracking_error(physics))
+        return position_error(*self.tracking_error(physics))
 
     def get_reward(self, physics) -> float:
         """dm_control's gaussian ``rewards.tolerance`` of the position error (``_REWARD``)."""

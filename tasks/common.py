@@ -186,6 +186,7 @@ def make_environment(
     if not isinstance(params, VehicleParams):
         raise ValueError(f"params must be a VehicleParams, got {params!r}")
     environment_kwargs = dict(o["environment_kwargs"] or {})
+    _check_environment_kwargs(environment_kwargs)
     time_limit = o["time_limit"]
     if time_limit is None:
         time_limit = environment_kwargs.pop("time_limit", scenario.time_limit)
@@ -212,6 +213,17 @@ def make_environment(
         initial_roll=o["initial_roll"],
     )
     return control.Environment(physics, task, time_limit=scenario.time_limit, **environment_kwargs)
+
+
+def _check_environment_kwargs(given: Mapping[str, Any]) -> None:
+    """ValueError naming the keywords of ``given`` that control.Environment does not take."""
+    accepted = set(inspect.signature(control.Environment.__init__).parameters) - {"self", "physics", "task"}
+    accepted.add("time_limit")  # the task's horizon, taken from here where no time_limit option is given
+    unknown = sorted(set(given) - accepted)
+    if unknown:
+        raise ValueError(
+            f"environment_kwargs has unknown keyword(s) {unknown}; expected some of {sorted(accepted)}"
+        )
 
 
 def _with_options(scenario: Scenario, o: Mapping[str, Any]) -> Scenario:

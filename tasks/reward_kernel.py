@@ -3,8 +3,8 @@
 ``rewards.tolerance(x, bounds, margin, sigmoid="gaussian", value_at_margin)`` is the readable
 form; :class:`GaussianTolerance` computes the same value with ``math`` on a Python float, where
 the readable form makes a dozen numpy calls on 0-d arrays. Every control step of every task
-computes the reward, and there the readable form cost 9-10 % of a planar closed-loop episode
-(measured A/B, the reward swapped alone: README.md, "Monte Carlo throughput").
+computes the reward, where the readable form is worth more than 5 % of a planar closed-loop
+episode (benchmarks/bench_episode.py, A/B with the reward swapped alone; docs/benchmarks.md).
 tests/tasks/test_reward_kernel.py holds the two equal to rounding: the few ulps by which numpy's
 and libm's exp and log may differ.
 """

@@ -9,6 +9,8 @@ from gymnasium.utils.env_checker import check_env
 
 from xauv_mj import gym as xauv_gym
 from xauv_mj import tasks
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 
 
 def test_every_plant_and_task_has_an_id():
@@ -19,16 +21,87 @@ def test_every_plant_and_task_has_an_id():
     assert len(expected) == len(tasks.PLANTS) * len(tasks.TASK_NAMES) - 2
 
 
-@pytest.mark.parametrize("plant", tasks.PLANTS)
-@pytest.mark.parametrize("flatten", [False, True])
-def test_gymnasium_env_checker_passes_on_every_plant(plant, flatten):
-    env = gymnasium.make(xauv_gym.env_id(plant, "case5"), flatten=flatten, task_kwargs={"time_limit": 2.0})
+@pytest.mark.parametrize("gid", xauv_gym.ENV_IDS)
+def test_gymnasium_env_checker_passes_on_every_id(gid):
+    """Gymnasium's own checker on every registered id as registered (its determinism checks among
+    them: the realistic sensors' noise and a fault's drawn time come from the reset's seed)."""
+    env = gymnasium.make(gid)
     with warnings.catch_warnings():
         # The checker's advice (normalise the action box, bound the observations) is advice: the
         # action is in the actuators' units on purpose and positions have no bound.
         warnings.simplefilter("ignore", UserWarning)
-        check_env(env.unwrapped, skip_render_check=plant == "paper")
+        check_env(env.unwrapped, skip_render_check=True)
     env.close()
+
+
+@pytest.mark.parametrize("flatten", [False, True])
+def test_gymnasium_env_checker_passes_with_rendering(flatten):
+    env = gymnasium.make(
+        xauv_gym.env_id("mujoco-6dof", "case5"), flatten=flatten, task_kwargs={"time_limit": 2.0}
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        check_env(env.unwrapped)
+    env.close()
+
+
+def _trace(env, seed: int, steps: int = 100) -> list:
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    action = np.array([3.0, 0.05, -0.05, 0.05, -0.05])
+    for _ in range(steps):
+        obs, *_ = env.step(action)
+        out.append(obs)
+    return out
+
+
+@pytest.mark.parametrize("task", ["dvl_failure", "fin_jam"])
+@pytest.mark.parametrize("plant", tasks.PLANTS)
+def test_reset_with_a_seed_reproduces_the_observations_bit_for_bit(task, plant):
+    """Realistic sensors (noise, sample rates, the DVL's dropouts drawn from the seed) and a
+    fault at a random time: two resets with the seed 123 give the same observations, to the bit,
+    over 2 s of the same actions; another seed gives others."""
+    kwargs = {"sensors": "realistic", "fault_time": "random"}
+    env = gymnasium.make(xauv_gym.env_id(plant, task), flatten=True, task_kwargs=kwargs)
+    a, b, c = _trace(env, 123), _trace(env, 123), _trace(env, 124)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert not all(np.array_equal(x, y) for x, y in zip(a, c))
+    env.close()
+
+
+@pytest.mark.parametrize("flatten", [False, True])
+def test_a_registry_policy_flies_a_gymnasium_environment_as_an_episode_does(flatten):
+    """make_policy gives the registry's policies to a Gymnasium agent: 'auto' on the planar
+    nominal task flies exactly the Episode's closed loop (the same controller on the same
+    observations: the position error agrees at every step, to the bit), and after a reset it
+    starts anew (the second episode repeats the first)."""
+    env = gymnasium.make(
+        xauv_gym.env_id("mujoco", "nominal"), flatten=flatten, task_kwargs={"time_limit": 20.0}
+    )
+    policy = xauv_gym.make_policy("auto", env)
+    dm = env.unwrapped.dm_env
+    episodes = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=0)
+        errors, done = [dm.task.position_error(dm.physics)], False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(policy(obs))
+            errors.append(dm.task.position_error(dm.physics))
+            done = terminated or truncated
+        episodes.append(np.array(errors))
+    log = simulate(Episode("nominal", "mujoco", "auto", duration=20.0)).log
+    np.testing.assert_array_equal(episodes[0], log["error"])
+    np.testing.assert_array_equal(episodes[1], episodes[0])
+
+
+def test_a_registry_policy_refuses_unknown_names_and_options():
+    env = gymnasium.make(xauv_gym.env_id("mujoco", "nominal"))
+    with pytest.raises(ValueError, match="unknown policy 'lqr'"):
+        xauv_gym.make_policy("lqr", env)
+    with pytest.raises(ValueError, match=r"takes no option\(s\) \['gain'\]"):
+        xauv_gym.make_policy("proposed", env, gain=2.0)
+    with pytest.raises(ValueError, match="takes no option"):
+        gymnasium.make(xauv_gym.env_id("mujoco", "nominal"), task_kwargs={"fin": 3})
 
 
 def test_the_module_id_form_imports_the_registration():

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import csv
 import dataclasses
 import importlib
 import io
@@ -24,15 +25,15 @@ import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
+from pathlib import Path
 
 from xauv_mj import tasks
-from xauv_mj.control.paper.controllers import CONTROLLERS
+from xauv_mj.control import registry
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import compare, runner
-from xauv_mj.experiments.files import check_folder_name, ensure_writable_dir
-from xauv_mj.experiments.render import VideoOptions
-from xauv_mj.sensors.presets import PRESETS
-from xauv_mj.tasks.scenarios import STEADY_STATE_START, check_time_limit
+from xauv_mj.experiments import arguments, compare, executor
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.files import atomic_write_text
+from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_SIGNAL_BASE = 128  # the shell's convention: a process ended by signal n exits 128 + n
@@ -83,95 +84,6 @@ def _stop_signals_interrupt() -> Iterator[None]:
             signal.signal(s, handler)
 
 
-def _seed(text: str) -> int:
-    """The --seed value: a whole number NumPy accepts as a seed."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    try:
-        runner.check_seed(v)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
-    return v
-
-
-def _duration(text: str) -> float:
-    """The --duration value (s): a positive horizon no longer than the scenarios allow."""
-    v = _positive_float(text)
-    try:
-        return check_time_limit(v)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
-
-
-def _folder(text: str) -> str:
-    """The --out value: a folder name (not created here)."""
-    try:
-        return check_folder_name(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
-
-
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return v
-
-
-def _finite_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return v
-
-
-def _pixels(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of pixels, got {text!r}") from None
-    if not 16 <= v <= 4096:
-        raise argparse.ArgumentTypeError(f"pixels must be in [16, 4096], got {v}")
-    return v
-
-
-def _add_controller_and_plant(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--controller", default="proposed", help=f"{' | '.join(CONTROLLERS)} (default proposed)")
-    p.add_argument("--plant", default="mujoco", help=f"{' | '.join(tasks.PLANTS)} (default mujoco)")
-
-
-def _add_video_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("video")
-    g.add_argument("--width", type=_pixels, default=640, help="frame width in pixels (default 640)")
-    g.add_argument("--height", type=_pixels, default=480, help="frame height in pixels (default 480)")
-    g.add_argument("--fps", type=_positive_float, default=30.0, help="video frames per second (default 30)")
-    g.add_argument(
-        "--speedup",
-        type=_positive_float,
-        default=7.5,
-        help="simulated seconds per video second (default 7.5: 150 s become 20 s)",
-    )
-    g.add_argument(
-        "--camera",
-        default="follow",
-        help="'follow' (default: beside the hull) or an MJCF camera name (track, chase)",
-    )
-
-
-def _video_options(args) -> VideoOptions:
-    return VideoOptions(
-        width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera
-    )
-
-
 # ----------------------------------------------------------------------------------------------
 # list
 
@@ -189,16 +101,21 @@ def _cmd_list(args) -> int:
     if args.tag is not None:
         if args.tag not in tasks.TAGS:
             raise UsageError(f"unknown tag {args.tag!r}; expected one of {list(tasks.TAGS)}")
-        tagged = tasks.mujoco.SUITE.tagged(args.tag)
+        tagged = tasks.mujoco_6dof.SUITE.tagged(args.tag)
         names = [n for n in names if n in tagged]
     width = max(len(n) for n in names)
     print(f"{'task':<{width}}  description")
     for n in names:
         print(f"{n:<{width}}  {tasks.describe(n)}")
     print()
-    print("plants:      " + ", ".join(tasks.PLANTS))
-    print("controllers: " + ", ".join(CONTROLLERS))
+    print("plants:   " + ", ".join(tasks.PLANTS))
+    width = max(len(n) for n in registry.NAMES)
+    print("policies:")
+    for name, entry in registry.POLICIES.items():
+        print(f"  {name:<{width}}  {entry.description}")
     print(f"stuck_sweep angles (deg): {', '.join(f'{a:g}' for a in tasks.SWEEP_ANGLES_DEG)}")
+    common = sorted(set(tasks.common.COMMON_OPTIONS) - {"random", "time_limit", "sensors", "scenery"})
+    print("task options (xauv run TASK --option KEY=VALUE): every task takes " + ", ".join(common))
     return EXIT_OK
 
 
@@ -208,50 +125,17 @@ def _cmd_list(args) -> int:
 
 def _add_run(sub) -> None:
     p = sub.add_parser("run", help="run one task and print its steady-state statistics")
-    p.add_argument("task", help="task name (see `xauv list`)")
-    _add_controller_and_plant(p)
+    p.add_argument(
+        "task", help="task name (see `xauv list`); stuck_sweep without --angle runs the whole sweep"
+    )
+    arguments.add_episode_arguments(p)
     p.add_argument("--video", action="store_true", help="also render an MP4")
     p.add_argument(
-        "--out", type=_folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
-    )
-    p.add_argument("--seed", type=_seed, default=0, help="task random seed 0..2**32-1 (default 0)")
-    p.add_argument(
-        "--duration",
-        type=_duration,
-        default=None,
-        help="simulated seconds (default: the scenario's 150 s)",
-    )
-    p.add_argument(
-        "--angle",
-        type=_finite_float,
-        default=None,
-        help="stuck_sweep only: stuck angle in deg; without it the whole sweep runs",
-    )
-    p.add_argument("--fin", type=int, default=1, help="stuck_sweep only: the stuck fin 1..4 (default 1)")
-    p.add_argument(
-        "--trim-schedule",
-        action="store_true",
-        help="mujoco-6dof only: roll and crab references and allocator centre from the stuck fins' trim",
-    )
-    p.add_argument(
-        "--sensors",
-        default="ideal",
-        help=f"sensor preset: {' | '.join(PRESETS)} (default ideal, exact read-outs)",
-    )
-    p.add_argument(
-        "--fault-time",
-        type=_finite_float,
-        default=None,
-        help="fault tasks only: when the fault strikes, s (default 60)",
+        "--out", type=arguments.folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    _add_video_options(p)
+    arguments.add_video_arguments(p)
     p.set_defaults(func=_cmd_run)
-
-
-def _check_choice(kind: str, value: str, choices: Sequence[str]) -> None:
-    if value not in choices:
-        raise UsageError(f"unknown {kind} {value!r}; expected one of {list(choices)}")
 
 
 def _fmt_cm(v: float) -> str:
@@ -259,33 +143,31 @@ def _fmt_cm(v: float) -> str:
 
 
 def summary_table(rows: Sequence[dict]) -> str:
-    """A fixed-width table of runs: steady-state AVE, MAX, STDEV (cm), final error, wall time, speed."""
+    """A fixed-width table of runs: steady-state AVE, MAX, STDEV (cm; 3-D on the 6-DOF plant), the
+    lateral deviation's AVE, the final error, wall time, speed."""
     head = (
         "task",
         "plant",
-        "controller",
+        "policy",
         "AVE cm",
         "MAX cm",
         "STDEV cm",
+        "lateral cm",
         "final cm",
         "wall s",
         "x real time",
     )
-    body = []
-    for r in rows:
-        body.append(
-            (
-                r["task"],
-                r["plant"],
-                r["controller"],
-                _fmt_cm(r["AVE"]),
-                _fmt_cm(r["MAX"]),
-                _fmt_cm(r["STDEV"]),
-                _fmt_cm(r["final"]),
-                f"{r['wall_time']:.2f}",
-                f"{r['real_time_factor']:.0f}",
-            )
+    body = [
+        (
+            r["task"],
+            r["plant"],
+            r["policy"],
+            *(_fmt_cm(r[k]) for k in ("AVE", "MAX", "STDEV", "AVE_y", "final")),
+            f"{r['wall_time']:.2f}",
+            f"{r['real_time_factor']:.0f}",
         )
+        for r in rows
+    ]
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
     out = io.StringIO()
     out.write("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip() + "\n")
@@ -295,101 +177,85 @@ def summary_table(rows: Sequence[dict]) -> str:
     return out.getvalue()
 
 
-def _row(label: str, res) -> dict:
-    s = res.statistics
+def _row(episode: Episode, log) -> dict:
+    """The summary_table row of one finished episode's log."""
+    s, meta = log.statistics(), log.meta
+    label = episode.task
+    if "angle_deg" in dict(episode.options):
+        label += f" fin {dict(episode.options).get('fin', 1)} {dict(episode.options)['angle_deg']:+g} deg"
+    flown = meta["flown"]["policy"]
+    policy = episode.policy if flown == episode.policy else f"{episode.policy}: {flown}"
     return {
         "task": label,
-        "plant": res.meta["plant"],
-        "controller": res.meta["controller"],
-        "AVE": s["AVE"],
-        "MAX": s["MAX"],
-        "STDEV": s["STDEV"],
-        "final": float(res.log["error"][-1]),
-        "wall_time": res.wall_time,
-        "real_time_factor": res.real_time_factor,
+        "plant": episode.plant,
+        "policy": policy,
+        **{k: s.get(k, 0.0) for k in ("AVE", "MAX", "STDEV", "AVE_y")},
+        "final": float(log["error"][-1]),
+        "reason": meta["flown"]["reason"],
+        "wall_time": meta["wall_time"],
+        "real_time_factor": meta["real_time_factor"],
     }
 
 
-def _check_run_args(args) -> None:
-    _check_choice("controller", args.controller, CONTROLLERS)
-    _check_choice("plant", args.plant, tasks.PLANTS)
-    _check_choice("task", args.task, tasks.TASK_NAMES)
-    if args.task != "stuck_sweep" and args.angle is not None:
-        raise UsageError(f"--angle applies to the stuck_sweep task only, not {args.task!r}")
-    if args.fin not in (1, 2, 3, 4):
-        raise UsageError(f"--fin must be 1..4, got {args.fin}")
-    if args.angle is not None and not -30.0 <= args.angle <= 30.0:
-        raise UsageError(f"--angle must be within [-30, 30] deg, got {args.angle:g}")
-    _check_choice("sensor preset", args.sensors, tuple(PRESETS))
-    if args.fault_time is not None and args.task not in tasks.mujoco.SUITE.tagged("fault"):
-        raise UsageError(f"--fault-time applies to the fault tasks only, not {args.task!r}")
+def _run_episodes(args) -> list[Episode]:
+    """The episodes of ``xauv run``: one, or the stuck-angle sweep when stuck_sweep has no --angle."""
+    fields = arguments.episode_fields(args)
+    episode = Episode(args.task, **fields)
+    if args.task != "stuck_sweep" or args.angle is not None:
+        return [episode]
+    options = dict(episode.options)
+    return [episode.replace(options={**options, "angle_deg": float(a)}) for a in tasks.SWEEP_ANGLES_DEG]
 
 
-def _extra_task_kwargs(args) -> tuple[tuple[str, object], ...]:
-    """The --sensors and --fault-time task keywords, left out at their defaults (names stay as before)."""
-    out: list[tuple[str, object]] = []
-    if args.sensors != "ideal":
-        out.append(("sensors", args.sensors))
-    if args.fault_time is not None:
-        out.append(("fault_time", args.fault_time))
-    return tuple(out)
+def _sweep_name(episode: Episode) -> str:
+    """The sweep's name: its first episode's without the angle."""
+    options = {k: v for k, v in episode.options if k != "angle_deg"}
+    return episode.replace(options=options).name
+
+
+def _write_rows(path: Path, rows: Sequence[dict]) -> None:
+    """``rows`` (summary_table's) as CSV at ``path``, atomically."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
 
 
 def _say_partial(path) -> None:
     print(f"xauv: the episode in progress is kept in {path}", file=sys.stderr)
 
 
-def _label(job: runner.Job) -> str:
-    kwargs = dict(job.task_kwargs)
-    label = (
-        job.task
-        if "angle_deg" not in kwargs
-        else f"{job.task} fin {kwargs['fin']} {kwargs['angle_deg']:+g} deg"
-    )
-    return label + (" (trim schedule)" if dict(job.policy_kwargs).get("trim_schedule") else "")
-
-
 def _cmd_run(args) -> int:
-    _check_run_args(args)
-    out = ensure_writable_dir(args.out)
-    summary_name = None
-    if args.task == "stuck_sweep":
-        angles = None if args.angle is None else [args.angle]
-        jobs = runner.sweep_jobs(args.controller, args.plant, angles, args.fin, args.duration, args.seed)
-        jobs = [dataclasses.replace(j, task_kwargs=j.task_kwargs + _extra_task_kwargs(args)) for j in jobs]
-        if args.angle is None:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
-            sweep = runner.run_name(
-                "stuck_sweep", args.controller, args.plant, {"fin": args.fin}, args.seed, args.duration
-            )
-            summary_name = f"{sweep}_summary.csv"
-    else:
-        extra = _extra_task_kwargs(args)
-        jobs = [runner.Job(args.task, args.controller, args.plant, extra, args.seed, args.duration)]
-    if args.trim_schedule:
-        jobs = [dataclasses.replace(job, policy_kwargs=(("trim_schedule", True),)) for job in jobs]
+    episodes = _run_episodes(args)
+    video = arguments.video_options(args) if args.video else None
+    store = executor.Store(Path(args.out), compress=True)
     rows, files = [], []
 
-    def keep(job: runner.Job, res: runner.EpisodeResult) -> None:
-        rows.append(_row(_label(job), res))
-        files.extend(res.files.values())
+    def keep(result: executor.Result) -> None:
+        rows.append(_row(result.episode, result.value))
+        files.append(str(result.path))
+        files.extend([result.value.meta["video"]] if "video" in result.value.meta else [])
+        if len(episodes) > 1:  # the sweep's summary grows as it goes, so an interrupted sweep keeps it
+            _write_rows(store.folder / f"{_sweep_name(episodes[0])}_summary.csv", rows)
 
-    runner.run_batch(
-        jobs,
-        out,
-        progress=not args.no_progress,
-        skip_done=False,
-        video=_video_options(args) if args.video else None,
-        summary_name=summary_name,
-        on_result=keep,
-        on_partial=_say_partial,
-    )
+    try:
+        executor.execute(
+            episodes, store=store, resume=False, progress=not args.no_progress, video=video, on_result=keep
+        )
+    except BaseException:
+        for e in episodes:
+            if store.partial_path(e).exists():
+                _say_partial(store.partial_path(e))
+        raise
     print(summary_table(rows), end="")
+    for r, e in zip(rows, episodes):
+        if r["policy"] != e.policy:
+            print(f"{r['policy']}: {r['reason']}")
     if any(not math.isfinite(r["AVE"]) for r in rows):
         print(f"(steady-state statistics need t >= {STEADY_STATE_START:g} s; this run was shorter)")
     for f in files:
         print(f"wrote {f}")
-    if summary_name is not None:
-        print(f"wrote {out / summary_name}")
     return EXIT_OK
 
 
@@ -403,54 +269,55 @@ def _add_demo(sub) -> None:
         help="the nominal paper scenario (an MP4 and a tracking plot) and case 5 on three plants in one MP4",
     )
     p.add_argument(
-        "--out", type=_folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
+        "--out", type=arguments.folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
     )
-    _add_controller_and_plant(p)
+    p.add_argument(
+        "--plant",
+        default="mujoco",
+        help=f"plant of the first clip: {' | '.join(tasks.PLANTS)} (default mujoco)",
+    )
+    p.add_argument(
+        "--policy",
+        "--controller",
+        dest="policy",
+        default="auto",
+        help=f"{' | '.join(registry.NAMES)} (default auto)",
+    )
     p.add_argument(
         "--duration",
-        type=_duration,
+        type=arguments.duration,
         default=None,
         help="simulated seconds (default 150; the comparison clip at most 60)",
     )
     p.add_argument("--no-video", action="store_true", help="skip the videos (plot only)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    _add_video_options(p)
+    arguments.add_video_arguments(p)
     p.set_defaults(func=_cmd_demo)
 
 
 def _cmd_demo(args) -> int:
     from xauv_mj.experiments.reproduction.figures import tracking_plot  # matplotlib: only when drawing
 
-    _check_choice("controller", args.controller, CONTROLLERS)
-    _check_choice("plant", args.plant, tasks.PLANTS)
-    out = ensure_writable_dir(args.out)
-    video = None if args.no_video else _video_options(args)
+    episode = Episode("nominal", args.plant, args.policy, duration=args.duration)
+    video = None if args.no_video else arguments.video_options(args)
     t0 = time.perf_counter()
-    name = "demo_" + runner.run_name("nominal", args.controller, args.plant, time_limit=args.duration)
-    res = runner.run(
-        "nominal",
-        args.controller,
-        args.plant,
-        time_limit=args.duration,
-        out_dir=out,
-        video=video,
-        progress=not args.no_progress,
-        name=name,
-        on_partial=_say_partial,
+    store = executor.Store(Path(args.out))
+    (result,) = executor.execute(
+        [episode], store=store, resume=False, progress=not args.no_progress, video=video
     )
+    log = result.value
     png = tracking_plot(
-        res.log,
-        out / f"{name}_tracking.png",
-        f"nominal sinusoid, {args.controller} controller, {args.plant} plant",
+        log,
+        store.folder / f"{episode.name}_tracking.png",
+        f"nominal sinusoid, {args.policy} policy, {args.plant} plant",
     )
-    print(summary_table([_row("nominal", res)]), end="")
-    if "video" in res.files:
-        print(f"video:         {res.files['video']}")
+    print(summary_table([_row(episode, log)]), end="")
+    if "video" in log.meta:
+        print(f"video:         {log.meta['video']}")
     print(f"tracking plot: {png}")
-    print(f"episode log:   {res.files['log']}")
+    print(f"episode log:   {result.path}")
     if video is not None:
-        clip = _demo_comparison(args, out)
-        print(f"comparison:    {clip}")
+        print(f"comparison:    {_demo_comparison(args, store.folder)}")
     print(f"demo took {time.perf_counter() - t0:.1f} s")
     return EXIT_OK
 
@@ -463,8 +330,9 @@ def _demo_comparison(args, out) -> str:
     task, plants, duration = _DEMO_COMPARISON
     if args.duration is not None:
         duration = min(duration, args.duration)
-    options = dataclasses.replace(_video_options(args), camera="follow")
-    result = compare.compare(task, plants, args.controller, out_dir=out, time_limit=duration, video=options)
+    options = dataclasses.replace(arguments.video_options(args), camera="follow")
+    episodes = [Episode(task, plant, args.policy, duration=duration) for plant in plants]
+    result = compare.compare(episodes, out_dir=out, video=options)
     print(compare.report(result), end="")
     return next(f for f in result.files if f.endswith(".mp4"))
 

@@ -19,10 +19,9 @@ class DivergenceError(PhysicsError):
 
 def all_finite(values: np.ndarray) -> bool:
     """True if every entry of the float array ``values`` is finite (np.isfinite(values).all())."""
-    # On Python floats: for the four or five entries of a measurement or an action this costs
-    # 0.25 us against 1.6 us for numpy's form. These checks run in every control step: with
-    # numpy's form in their place a planar closed-loop episode took 6-10 % longer, measured A/B
-    # (README.md, "Monte Carlo throughput").
+    # On Python floats, not numpy's form: these checks of the few entries of a measurement or an
+    # action run in every control step, where numpy's per-call cost is worth more than 5 % of a
+    # planar closed-loop episode (benchmarks/bench_episode.py; docs/benchmarks.md).
     return all(map(math.isfinite, values.ravel().tolist()))
 
 

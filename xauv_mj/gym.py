@@ -11,7 +11,9 @@ Each environment is the dm_control task of :mod:`xauv_mj.tasks` behind Shimmy's
 ``Box`` with ``flatten=True``), the action the task's ``[thrust (N), fin1..fin4 (rad)]`` box, the
 reward the task's. An episode ends by truncation at the scenario's time limit (150 s for the
 paper's scenarios, 7 500 control steps of 0.02 s). ``reset(seed=...)`` seeds the task's random
-state, which draws the start of ``random_start``.
+state, which draws everything random in an episode (the start, the sensor noise, a fault's time)
+anew. ``make_policy(name, env)`` flies a Gymnasium environment with a policy of the registry
+(:mod:`xauv_mj.control.registry`), observation -> action, e.g. as an expert or a baseline.
 """
 
 from __future__ import annotations
@@ -19,13 +21,17 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import dm_env as dm
 import gymnasium
+import numpy as np
 from dm_control import mujoco as dm_mujoco
 from gymnasium.wrappers import FlattenObservation
 from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
 from xauv_mj import tasks
+from xauv_mj.control import registry
 from xauv_mj.errors import check_bool
+from xauv_mj.experiments.episode import Episode
 
 NAMESPACE = "xauv_mj"
 VERSION = 0
@@ -48,6 +54,7 @@ class TaskEnv(DmControlCompatibilityV0):
             )
         self.metadata = {**DmControlCompatibilityV0.metadata, "render_modes": modes}
         super().__init__(dm_env, render_mode=render_mode)
+        self.dm_env = dm_env  # the dm_control environment behind it (what a registry policy flies)
 
     def close(self) -> None:
         """Release the environment (MuJoCo's memory on the MuJoCo plants)."""
@@ -72,14 +79,58 @@ def make_env(
     ``render_mode`` is Shimmy's ("rgb_array" renders the MuJoCo plants' scene).
     """
     check_bool("flatten", flatten)
-    dm_env = tasks.load(
-        plant,
+    options = dict(task_kwargs or {})
+    if environment_kwargs is not None:
+        options["environment_kwargs"] = dict(environment_kwargs)
+    scenery = check_bool("scenery", options.pop("scenery", True))
+    episode = Episode(
         task,
-        task_kwargs=dict(task_kwargs or {}),
-        environment_kwargs=None if environment_kwargs is None else dict(environment_kwargs),
+        plant,
+        "auto",
+        options.pop("random", None),
+        options.pop("time_limit", None),
+        options.pop("sensors", None),
+        options,
     )
-    env = TaskEnv(dm_env, render_mode=render_mode)
+    env = TaskEnv(episode.environment(scenery=scenery), render_mode=render_mode)
     return FlattenObservation(env) if flatten else env
+
+
+class GymPolicy:
+    """A policy of the registry flying a Gymnasium environment of this module: observation -> action.
+
+    It reads what the agent reads (the observation, flattened or not) and starts anew whenever the
+    observation's time does not advance (a reset).
+    """
+
+    def __init__(self, name: str, env: gymnasium.Env, **options):
+        base = env.unwrapped
+        if not isinstance(base, TaskEnv):
+            raise ValueError(f"make_policy flies the environments of xauv_mj.gym, got {env!r}")
+        self.space = base.observation_space
+        self.policy = registry.make_policy(name, base.dm_env, **options)
+        self._t = None
+
+    def __call__(self, observation) -> np.ndarray:
+        if not isinstance(observation, Mapping):
+            observation = gymnasium.spaces.unflatten(self.space, observation)
+        obs = {k: np.asarray(v, dtype=float).reshape(self.space[k].shape) for k, v in observation.items()}
+        t = float(obs["time"])
+        first = self._t is None or t <= self._t
+        self._t = t
+        step = dm.TimeStep(
+            dm.StepType.FIRST if first else dm.StepType.MID,
+            None if first else 0.0,
+            None if first else 1.0,
+            obs,
+        )
+        return np.asarray(self.policy(step), dtype=np.float64)
+
+
+def make_policy(name: str, env: gymnasium.Env, **options) -> GymPolicy:
+    """The registry's policy ``name`` (:data:`xauv_mj.control.registry.NAMES`) with ``options`` for
+    ``env``; ValueError naming an unknown name or option and listing what is accepted."""
+    return GymPolicy(name, env, **options)
 
 
 def register_envs() -> tuple[str, ...]:

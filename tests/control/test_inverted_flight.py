@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from xauv_mj.control import registry
 from xauv_mj.control.paper.controllers import ControlOptions
 from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.six_dof.inverted_flight import (
     InvertedFlightPolicy,
-    flight_policy,
     inverted_launch,
     virtual_observation,
 )
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import simulate as runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import SCENARIOS
@@ -66,9 +66,17 @@ def _env(name, time_limit, **kwargs):
     )
 
 
-def test_flight_policy_flies_inverted_only_from_a_start_rolled_over():
-    assert isinstance(flight_policy(_env("case7", 1.0, initial_roll=math.pi)), InvertedFlightPolicy)
-    assert isinstance(flight_policy(_env("case7", 1.0), trim_schedule=True), ControllerPolicy)
+def test_auto_flies_inverted_from_a_start_rolled_over_and_upright_otherwise():
+    # Case 7 has no upright trim at 1 m/s: rolled over at launch, auto flies it inverted; launched
+    # upright (the environment as given), it flies the best upright mode (no trim at 1.4 m/s: the
+    # trim-scheduled hold), and the inverted policy itself asks for the launch it needs.
+    assert isinstance(
+        registry.make_policy("auto", _env("case7", 1.0, initial_roll=math.pi)), InvertedFlightPolicy
+    )
+    upright = registry.make_policy("auto", _env("case7", 1.0))
+    assert isinstance(upright, ControllerPolicy) and upright.plan.policy == "trim_schedule"
+    with pytest.raises(ValueError, match="launched rolled over"):
+        registry.make_policy("inverted", _env("case7", 1.0))
 
 
 def test_options_are_a_mapping_whose_fields_win_over_the_launch():
@@ -86,7 +94,7 @@ def test_flown_inverted_tracks_the_sinusoid(name):
     """Fin 1 stuck at +10 / +30 deg has no upright trim at 1 m/s (the upright error grows to 7.5 /
     50.9 m at 150 s). Launched rolled over at the inverted trim of the path's angle, it stays
     inverted (|roll| > 170 deg) and, over 50-60 s, tracks within the issue's 2 cm mean and 20 cm
-    lateral (measured over 50-150 s: README.md, "6-DOF trim map"). Case 5, 8.7 deg of margin,
+    lateral (measured over 50-150 s: docs/six_dof.md). Case 5, 8.7 deg of margin,
     fell back upright within 5 s before the launch and the hold started at the trim."""
     scenario, roll = inverted_launch(SCENARIOS[name].with_time_limit(60.0), 1.0)
     env = make_environment(scenario, mujoco_6dof.make_physics, free=True, random=0, initial_roll=roll)

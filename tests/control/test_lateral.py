@@ -18,7 +18,8 @@ from xauv_mj.control.six_dof.lateral import (
     LateralHold,
     design_gains,
 )
-from xauv_mj.experiments import runner
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 from xauv_mj.tasks.scenarios import SCENARIOS
 
 _DEG = math.pi / 180.0
@@ -148,10 +149,9 @@ def test_policy_modes_and_what_the_hold_reads():
 
 def _run(task, lateral_hold, time_limit=None):
     kwargs = {"lateral_hold": lateral_hold}
-    r = runner.run(task, "proposed", "mujoco-6dof", policy_kwargs=kwargs, time_limit=time_limit)
-    log = r.log
+    log = simulate(Episode(task, "mujoco-6dof", "proposed", duration=time_limit, policy_options=kwargs)).log
     ss = log["t"] >= SCENARIOS[task].steady_state_start
-    return r, log, ss
+    return log, log, ss
 
 
 def _deg(a):
@@ -161,7 +161,7 @@ def _deg(a):
 def test_six_dof_nominal_tracks_with_the_hold():
     r, log, ss = _run("nominal", True)
     # Measured 6.9 mm AVE, 18.7 mm MAX; bounds about 2x, since the plant is still being tuned.
-    assert r.statistics["AVE"] <= 0.015 and r.statistics["MAX"] <= 0.045
+    assert r.statistics()["AVE"] <= 0.015 and r.statistics()["MAX"] <= 0.045
     # Heading: measured 2.4 deg at most (start: fins saturated by the pitch demand at u = 0.1-0.7 m/s),
     # 0.01 deg after 50 s; lateral deviation 85 mm at most, 1 mm after 50 s.
     assert _deg(log["yaw"]) <= 5.0 and _deg(log["yaw"][ss]) <= 1.0
@@ -195,22 +195,19 @@ def test_six_dof_two_stuck_fins_case8_tracks_with_the_hold():
     # Fins 1 and 2 stuck at 0: yaw and roll share delta_3 + delta_4. Measured 6.5 mm AVE, yaw
     # 2.1 deg, roll 12.2 deg (start) and 2.8 deg after 50 s; bounds about 2x (1.6x on the start roll).
     r, log, ss = _run("case8", True)
-    assert r.statistics["AVE"] <= 0.015
+    assert r.statistics()["AVE"] <= 0.015
     assert _deg(log["yaw"]) <= 5.0 and _deg(log["roll"]) <= 20.0 and _deg(log["roll"][ss]) <= 6.0
 
 
 def test_integral_los_removes_the_cross_current_offset_of_the_plain_los():
     # Crossing a 0.3 m/s current at 1 m/s over ground needs a crab of atan(0.3); the plain LOS
     # gets it only from a steady deviation y = Delta_h tan(crab) = 6 m x 0.3 = 1.8 m, the integral
-    # LOS at y = 0 (lateral.py). 100 s: both have settled after 50 s (README "Real conditions").
+    # LOS at y = 0 (lateral.py). 100 s: both have settled after 50 s (docs/real_conditions.md).
     def lateral(sigma):
-        log = runner.run(
-            "cross_current",
-            "proposed",
-            "mujoco-6dof",
-            time_limit=100.0,
-            policy_kwargs=dict(lateral_gains=LateralGains(ilos_gain=sigma)),
-        ).log
+        episode = Episode(
+            "cross_current", "mujoco-6dof", "proposed", duration=100.0, policy_options={"ilos_gain": sigma}
+        )
+        log = simulate(episode).log
         return np.abs(log["y"][log["t"] >= 50.0])
 
     plain, integral = lateral(0.0), lateral(1.0)

@@ -11,7 +11,7 @@ from xauv_mj.control.six_dof.inverted_flight import (
     entry_path,
     inverted_launch,
 )
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import simulate as runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import Scenario
@@ -32,7 +32,7 @@ def test_fin1_at_5_deg_entered_level_holds_inverted_through_the_descent():
     5.7 deg descent at t = 0 and none beyond about 6.5 deg. Launched there on the smooth entry it
     falls back upright within 7 s (below); launched level and entered level over 60 s it stays
     inverted (|roll| > 170 deg) through the next steepest descent (omega t = 2 pi, 62.8 s) and
-    tracks within the issue's 2 cm over 50-70 s (measured over 50-100 s: 5.1 mm, README.md)."""
+    tracks within the issue's 2 cm over 50-70 s (measured over 50-100 s: 5.1 mm, docs/six_dof.md)."""
     log = _run(70.0, LEVEL_ENTRY_DURATION)
     assert np.min(np.abs(log["roll"])) > 170 * DEG
     steady = log["t"] >= 50.0 - 1e-9

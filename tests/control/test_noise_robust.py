@@ -5,16 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control import noise_robust
+from xauv_mj import tasks
+from xauv_mj.control import noise_robust, registry
 from xauv_mj.control.noise_robust import (
     FIN_SLEW_LIMIT,
     noise_robust_lateral_gains,
-    noise_robust_policy_kwargs,
 )
 from xauv_mj.control.paper import guidance
 from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
 from xauv_mj.control.six_dof.lateral import LateralGains
-from xauv_mj.experiments import runner
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 from xauv_mj.sensors.presets import REALISTIC
 
 _DEG = math.pi / 180.0
@@ -48,20 +49,12 @@ def test_bad_noise_robust_options_are_refused_by_name(kwargs, message):
         ControlOptions(**kwargs)
 
 
-def _realistic_run(time_limit):
-    return runner.run(
-        "nominal",
-        "proposed",
-        "mujoco",
-        seed=0,
-        time_limit=time_limit,
-        task_kwargs={"sensors": "realistic"},
-        policy_kwargs=noise_robust_policy_kwargs(),
-    ).log
+def _realistic_run(time_limit, plant="mujoco"):
+    return simulate(Episode("nominal", plant, "robust", 0, time_limit, "realistic")).log
 
 
 def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
-    """Planar plant, realistic preset, seed 0: README "Sensors and faults" measures 0.065 m mean error
+    """Planar plant, realistic preset, seed 0: docs/sensors.md measures 0.065 m mean error
     after 50 s (x 5.2 cm, z 2.8 cm) against PID's 1.47 m; the bound 0.15 m leaves room for another
     platform's rounding while staying 4x below the 0.6 m = 3 x the acoustic fix's noise. Depth is
     held to the issue's target itself, 3 x the pressure sensor's 1 cm (seeds 0-2: 2.0-2.8 cm)."""
@@ -75,33 +68,25 @@ def test_the_variant_meets_the_realistic_target_with_servo_feasible_commands():
     assert rate.max() <= FIN_SLEW_LIMIT * (1 + 1e-9)
 
 
-def test_policy_arguments_name_the_variant_and_the_registered_controllers():
-    controller, kwargs = noise_robust.policy_arguments(noise_robust.NAME)
-    assert controller == "proposed"
-    assert kwargs["options"] == noise_robust.noise_robust_options()
-    for name in CONTROLLERS:
-        assert noise_robust.policy_arguments(name) == (name, {})
-    assert set(noise_robust.POLICY_NAMES) == {*CONTROLLERS, noise_robust.NAME}
+def test_the_registry_serves_the_variant_as_robust_beside_the_paper_controllers():
+    env = tasks.load("mujoco", "nominal", task_kwargs={"time_limit": 1.0})
+    policy = registry.make_policy("robust", env)
+    assert policy.name == "proposed"
+    assert policy.controller.options == noise_robust.noise_robust_options()
+    assert policy.controller.gains == noise_robust.noise_robust_gains()
+    assert {"robust", *CONTROLLERS} <= set(registry.NAMES)
     with pytest.raises(ValueError, match="'lqr'"):
-        noise_robust.policy_arguments("lqr")
+        registry.make_policy("lqr", env)
 
 
 def test_the_variant_damps_roll_less_and_holds_depth_on_the_6dof_plant():
     """The hold's roll damping ratio 0.3 instead of its design 0.7: k_p = 2 zeta omega_0 J_x scales
-    by 3/7. Realistic preset, seed 0, after 50 s: README "Sensors and faults" measures 0.053 m
+    by 3/7. Realistic preset, seed 0, after 50 s: docs/sensors.md measures 0.053 m
     mean error and 2.3 cm depth (with zeta 0.7 and the former constant-velocity x, y filter:
     0.100 m and 7.9 cm, the fins at the rate limit 56 % of the time); the depth bound 5 cm sits
     between the two, the mean-error bound is the planar one."""
     assert noise_robust_lateral_gains().k_p == pytest.approx(LateralGains().k_p * 0.3 / 0.7, rel=1e-12)
-    log = runner.run(
-        "nominal",
-        "proposed",
-        "mujoco-6dof",
-        seed=0,
-        time_limit=120.0,
-        task_kwargs={"sensors": "realistic"},
-        policy_kwargs=noise_robust_policy_kwargs(),
-    ).log
+    log = _realistic_run(120.0, "mujoco-6dof")
     steady = log["t"] >= 50.0
     assert log["error"][steady].mean() < 0.15
     assert np.abs(log["e_z"][steady]).mean() < 0.05

@@ -9,7 +9,7 @@ from observation_spy import Recording, Step
 from xauv_mj import tasks
 from xauv_mj.control.paper.controllers import CONTROLLERS, Measurement, make_controller
 from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.experiments.runner import run_episode
+from xauv_mj.experiments.simulate import run_episode
 from xauv_mj.vehicle.disturbances import disturbance_case
 from xauv_mj.vehicle.paper_model import PaperModel
 from xauv_mj.vehicle.params import VehicleParams

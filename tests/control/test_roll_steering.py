@@ -11,7 +11,7 @@ from xauv_mj.control.six_dof.inverted_flight import InvertedFlightPolicy, invert
 from xauv_mj.control.six_dof.lateral import ROLL_STIFFNESS
 from xauv_mj.control.six_dof.path_trims import PathTrims, path_angle
 from xauv_mj.control.six_dof.roll_steering import RollSteering, steerable, tie
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import simulate as runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import Scenario
@@ -87,7 +87,7 @@ def _pair_run(stuck_deg, time_limit, **kwargs):
 def test_a_pair_with_only_an_inverted_trim_tracks_with_roll_steering():
     """Fins 1:+15 2:-15 deg have no upright trim at 1 m/s, an inverted one with 11.7 deg of margin.
     With roll steering it stays inverted (|roll| > 170 deg) and over 50-60 s tracks within the
-    issue's 5 cm pair target (measured over 50-100 s: 1.4 cm mean, 2.5 cm lateral, README.md)."""
+    issue's 5 cm pair target (measured over 50-100 s: 1.4 cm mean, 2.5 cm lateral, docs/six_dof.md)."""
     log = _pair_run({1: 15.0, 2: -15.0}, 60.0)
     assert np.min(np.abs(log["roll"])) > 170 * DEG
     steady = log["t"] >= 50.0 - 1e-9

@@ -10,7 +10,7 @@ from xauv_mj.control.paper.trajectory import Sinusoid
 from xauv_mj.control.six_dof.inverted_flight import InvertedFlightPolicy, inverted_launch
 from xauv_mj.control.six_dof.lateral import ROLL_INERTIA, ROLL_STIFFNESS
 from xauv_mj.control.six_dof.tied_pitch import DT, TiedPitchPolicy, TrimTable, lqr_gain, pitch_tied
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import simulate as runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import Scenario
@@ -81,7 +81,7 @@ def _pair_env(time_limit):
 def test_the_lqg_flies_the_pitch_tied_pair_inverted_within_the_pair_target():
     """Fins 1:+15 4:-15 deg over 60 s: stays inverted (|roll| > 170 deg) and over 50-60 s tracks
     within the issue's 5 cm pair target (measured over 50-100 s: 2.33 cm mean, 0.77 cm lateral;
-    over 600 s 2.51 cm at 50-150 s, 2.47 cm at 450-600 s, README.md)."""
+    over 600 s 2.51 cm at 50-150 s, 2.47 cm at 450-600 s, docs/six_dof.md)."""
     env = _pair_env(60.0)
     log = runner.run_episode(env, TiedPitchPolicy.for_environment(env))
     assert np.min(np.abs(log["roll"])) > 170 * DEG

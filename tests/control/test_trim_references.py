@@ -11,7 +11,7 @@ from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.control.six_dof.lateral import LateralHold
 from xauv_mj.control.six_dof.speed_bursts import SpeedBursts, speed_burst_policy
 from xauv_mj.control.six_dof.trim_references import TrimCentredAllocator, trim_references
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import simulate as runner
 from xauv_mj.tasks import mujoco_6dof
 from xauv_mj.tasks.common import make_environment
 from xauv_mj.tasks.scenarios import SCENARIOS, Scenario
@@ -130,7 +130,7 @@ def test_speed_bursts_keep_the_paths_mean_progress_and_depth():
 def test_speed_bursts_cut_case5s_error_where_no_trim_exists():
     """Case 5 at the paper's 1 m/s has no trim; surging 1 +- 0.4 m/s every 20 s gives the fins the
     margin of the faster trims half the time. Measured over 50-100 s: 1.28 m mean against 4.95 m
-    for the trim-scheduled controller on the plain path (README.md, "6-DOF trim map"); the bound
+    for the trim-scheduled controller on the plain path (docs/six_dof.md); the bound
     3 x below 4.95 m leaves room for the run's sensitivity to the burst's phase."""
     scenario = Scenario("t", "t", stuck_fins=((1, 10 * DEG),), time_limit=100.0)
     env = make_environment(scenario, mujoco_6dof.make_physics, free=True, random=0, trajectory=Sinusoid())

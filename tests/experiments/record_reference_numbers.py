@@ -14,7 +14,9 @@ import pathlib
 
 import numpy as np
 
-from xauv_mj.experiments import runner
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.logs import EpisodeLog
+from xauv_mj.experiments.simulate import simulate
 
 HERE = pathlib.Path(__file__).parent
 PATH = HERE / "reference_numbers.json"
@@ -22,6 +24,16 @@ TASKS = ("nominal", "case2", "case5", "case8")
 PLANTS = ("mujoco", "mujoco-6dof", "paper")
 CONTROLLERS = ("pid", "proposed", "smc")
 SAMPLE_TIMES = (10.0, 50.0, 100.0, 150.0)  # s, the times of the stored samples
+
+
+def pinned_log(task: str, controller: str, plant: str) -> EpisodeLog:
+    """The log of a pinned run, its ``error`` the vertical-plane error sqrt(e_x^2 + e_z^2) the pins
+    were recorded with (the 6-DOF log's ``error`` has counted the lateral deviation since; the two
+    agree on the vertical-plane plants, where it is 0)."""
+    log = simulate(Episode(task, plant, controller)).log
+    data = dict(log)
+    data["error"] = np.sqrt(log["e_x"] ** 2 + log["e_z"] ** 2)
+    return EpisodeLog(data, log.meta)
 
 
 def flat_columns(log) -> dict[str, np.ndarray]:
@@ -37,14 +49,15 @@ def flat_columns(log) -> dict[str, np.ndarray]:
 
 def record(task: str, controller: str, plant: str) -> dict:
     """The pinned numbers of one run: its statistics and, for the proposed controller, the samples."""
-    result = runner.run(task, controller, plant)
-    entry = {key: float(result.statistics[key]) for key in ("AVE", "MAX", "STDEV")}
+    log = pinned_log(task, controller, plant)
+    stats = log.statistics()
+    entry = {key: float(stats[key]) for key in ("AVE", "MAX", "STDEV")}
     if controller != "proposed":
         return entry
-    columns = flat_columns(result.log)
+    columns = flat_columns(log)
     t = columns["t"]
     rows = [int(round(ts / (t[1] - t[0]))) for ts in SAMPLE_TIMES]
-    entry["n_steps"] = int(result.log.n_steps)
+    entry["n_steps"] = int(log.n_steps)
     entry["rms"] = {k: float(f"{np.sqrt(np.mean(np.square(v))):.6g}") for k, v in columns.items()}
     entry["samples"] = {k: [float(v[r]) for r in rows] for k, v in columns.items()}
     return entry

@@ -1,4 +1,5 @@
-"""The reproduction's cache: a bad entry is recomputed with one warning line naming it; writers never collide."""
+"""The one cache (experiments/cache.py, executor.Store): a bad entry is recomputed with one warning line
+naming it; writers never collide."""
 
 import json
 import math
@@ -6,19 +7,28 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.experiments.reproduction import cache
-from xauv_mj.experiments.reproduction.scenarios import Run, check_errata, episode
+from xauv_mj.experiments import cache, executor
+from xauv_mj.experiments.reproduction.scenarios import Run, check_errata
 from xauv_mj.tasks.scenarios import scenario
 
-RUN = Run(scenario("nominal").with_time_limit(1.0), "pid", "paper")  # 51 rows, a few ms to run
+RUN = Run(scenario("nominal").with_time_limit(1.0), "pid", "paper").episode  # 51 rows, a few ms to run
+
+
+def _execute(store):
+    """RUN through the executor on ``store``: (its log, whether it ran)."""
+    (result,) = executor.execute([RUN], store=store)
+    assert result.path == store.path(RUN)
+    return result.value, not result.cached
 
 
 @pytest.fixture
 def cached(tmp_path):
-    """A cache folder holding RUN's valid entry, and that entry's path."""
-    results, ran = cache.run_episodes([RUN], episode, tmp_path, progress=False)
-    assert ran == 1
-    return tmp_path, cache.cache_path(tmp_path, RUN, cache.code_version()), results[RUN.key]
+    """The reproduction's store (uncompressed logs) holding RUN's valid entry, that entry's path
+    and the log."""
+    store = executor.Store(tmp_path, compress=False)
+    log, ran = _execute(store)
+    assert ran
+    return store, store.path(RUN), log
 
 
 def _damage_truncate(path):
@@ -60,8 +70,24 @@ def _damage_no_column(path):
     _resave(path, lambda data: data.pop("e_z"))
 
 
-def _damage_other_key(path):
-    _resave(path, lambda data: data.update(cache_entry=np.array(json.dumps({"key": "x", "version": "y"}))))
+def _entry(key=None, version=None):
+    """A damage: the log's cache entry (in its metadata) set to another key or version."""
+
+    def change(data):
+        meta = json.loads(str(data["meta"]))
+        entry = meta[cache.ENTRY]
+        meta[cache.ENTRY] = {"key": key or entry["key"], "version": version or entry["version"]}
+        data["meta"] = np.array(json.dumps(meta))
+
+    return lambda path: _resave(path, change)
+
+
+_damage_other_key = _entry(key="x")
+_damage_other_version = _entry(version="y")
+
+
+def _damage_no_meta(path):
+    _resave(path, lambda data: data.pop("meta"))
 
 
 @pytest.mark.parametrize(
@@ -75,22 +101,26 @@ def _damage_other_key(path):
         _damage_short,
         _damage_no_column,
         _damage_other_key,
+        _damage_other_version,
+        _damage_no_meta,
     ],
 )
 def test_a_bad_episode_entry_is_recomputed_with_one_warning_naming_it(cached, damage, capsys):
-    folder, path, good = cached
+    store, path, good = cached
     damage(path)
     capsys.readouterr()
-    results, ran = cache.run_episodes([RUN], episode, folder, progress=False)
+    log, ran = _execute(store)
     err = capsys.readouterr().err
-    assert ran == 1
-    assert err.count("\n") == 1 and str(path) in err and "warning" in err
+    assert ran
+    assert (
+        err.count("\n") == 1 and str(path) in err and "xauv: warning: recomputing a bad stored result" in err
+    )
     for k, v in good.items():
-        np.testing.assert_array_equal(results[RUN.key][k], v, err_msg=k)
+        np.testing.assert_array_equal(log[k], v, err_msg=k)
     # The entry is whole again: the next run reads it silently.
-    again, ran = cache.run_episodes([RUN], episode, folder, progress=False)
-    assert ran == 0 and capsys.readouterr().err == ""
-    np.testing.assert_array_equal(again[RUN.key]["error"], good["error"])
+    again, ran = _execute(store)
+    assert not ran and capsys.readouterr().err == ""
+    np.testing.assert_array_equal(again["error"], good["error"])
 
 
 def _errata_row(label, ave=0.01):
@@ -133,12 +163,12 @@ def test_an_entry_that_cannot_be_replaced_exits_1_naming_it(tmp_path, capsys):
     from xauv_mj.experiments.reproduction.scenarios import paper_runs, paper_scenarios
 
     first = paper_runs(paper_scenarios(quick=True), ("paper",))[0]
-    blocker = cache.cache_path(tmp_path / "cache", first, cache.code_version())
+    blocker = executor.Store(tmp_path / "cache", compress=False).path(first.episode)
     (blocker / "inside").mkdir(parents=True)
     argv = ["reproduce", "--quick", "--plant", "paper", "--jobs", "1", "--out", str(tmp_path)]
     assert cli.main(argv) == 1
     err = capsys.readouterr().err
-    assert f"xauv: warning: recomputing a bad cache entry: {blocker} does not decode" in err
+    assert f"xauv: warning: recomputing a bad stored result: {blocker} does not decode" in err
     assert "xauv: error: [Errno 21] Is a directory" in err and f"-> '{blocker}'" in err
     assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == [blocker.name]  # no temporary left
 
@@ -147,14 +177,14 @@ def test_writers_and_readers_of_one_key_never_collide(cached):
     """Four threads rewrite one entry 100 times each while the main thread reads it back 200 times."""
     import threading
 
-    folder, path, good = cached
-    version = cache.code_version()
+    store, path, good = cached
+    key, version = store.key(RUN), store.version
     failures = []
 
     def write():
         try:
             for _ in range(100):
-                cache.save_log(path, good, RUN.key, version)
+                cache.save_log(path, good, key, version)
         except Exception as e:  # a shared temporary name shows as FileNotFoundError here
             failures.append(e)
 
@@ -162,20 +192,37 @@ def test_writers_and_readers_of_one_key_never_collide(cached):
     for t in threads:
         t.start()
     for _ in range(200):
-        np.testing.assert_array_equal(cache.load_log(path, RUN.key, version)["error"], good["error"])
+        np.testing.assert_array_equal(cache.load_log(path, key, version)["error"], good["error"])
     for t in threads:
         t.join()
     assert failures == []
-    assert sorted(p.name for p in folder.iterdir()) == [path.name]
+    assert sorted(p.name for p in store.folder.iterdir()) == [path.name]
 
 
-def test_the_errata_readings_give_the_same_rows_in_two_processes():
+def test_the_errata_readings_give_the_same_rows_in_two_processes(tmp_path):
     """errata_effects(jobs=2) runs the readings in a pool: the rows, in ERRATA_READINGS' order, are
     the serial ones exactly (each reading is one deterministic episode; 4 s keeps it short, and
-    leaves the steady-state AVE and MAX NaN: the JSON text compares them too)."""
+    leaves the steady-state AVE and MAX NaN: the JSON text compares them too), and so are the rows
+    read back from the store."""
     from xauv_mj.experiments.reproduction.scenarios import ERRATA_READINGS, errata_effects
 
-    serial, pooled = errata_effects(4.0), errata_effects(4.0, jobs=2)
+    serial, pooled = errata_effects(tmp_path / "one", 4.0), errata_effects(tmp_path / "two", 4.0, jobs=2)
     assert [r["reading"] for r in pooled] == [r.label for r in ERRATA_READINGS]
     assert json.dumps(pooled) == json.dumps(serial)
+    assert len(list((tmp_path / "two").glob("*.json"))) == len(ERRATA_READINGS)
+    assert json.dumps(errata_effects(tmp_path / "two", 4.0)) == json.dumps(serial)
     assert all(math.isfinite(r["final_error"]) for r in pooled if r["diverged"] is None)
+
+
+def test_stored_errata_readings_are_read_back_silently(tmp_path, capsys):
+    """A second errata_effects on the same store runs nothing and warns about nothing (55 s: a
+    stored reading's statistics must be finite, and the window opens at 50 s)."""
+    from xauv_mj.experiments.reproduction.scenarios import errata_effects
+
+    first = errata_effects(tmp_path, 55.0)
+    stamps = {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()}
+    capsys.readouterr()
+    again = errata_effects(tmp_path, 55.0)
+    assert capsys.readouterr().err == ""
+    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()} == stamps  # nothing rewritten
+    assert json.dumps(again) == json.dumps(first)

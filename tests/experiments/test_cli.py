@@ -53,8 +53,8 @@ def test_run_prints_the_summary_table_and_writes_the_log(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "AVE cm" in out and "case4" in out and "pid" in out
     assert "need t >= 50 s" in out  # a 1 s run has no steady state, and says so
-    log = EpisodeLog.load(tmp_path / "case4_seed0_T1s_pid_paper.npz")
-    assert log.n_steps == 51 and log.meta["controller"] == "pid"
+    log = EpisodeLog.load(tmp_path / "case4_seed0_T1s_pid_paper.npz")  # --controller: --policy's alias
+    assert log.n_steps == 51 and log.meta["policy"] == "pid" and log.meta["flown"]["policy"] == "pid"
 
 
 def test_run_the_stuck_sweep_at_one_angle(tmp_path, capsys):
@@ -79,8 +79,9 @@ def test_run_the_stuck_sweep_at_one_angle(tmp_path, capsys):
 
 
 def test_run_with_the_trim_schedule_keeps_its_own_log(tmp_path, capsys):
-    """--trim-schedule flies ControllerPolicy(trim_schedule=True): case 4 (fin 1 stuck at 0 deg)
-    settles toward its trim, whose free fins differ from today's hold, under its own file name."""
+    """--policy trim_schedule flies ControllerPolicy(trim_schedule=True): case 4 (fin 1 stuck at 0
+    deg) settles toward its trim, whose free fins differ from the proposed controller's hold, under
+    its own file name."""
     argv = [
         "run",
         "case4",
@@ -92,11 +93,14 @@ def test_run_with_the_trim_schedule_keeps_its_own_log(tmp_path, capsys):
         str(tmp_path),
         "--no-progress",
     ]
-    assert cli.main(argv) == 0
-    assert cli.main(argv + ["--trim-schedule"]) == 0
-    assert "case4 (trim schedule)" in capsys.readouterr().out
+    assert cli.main(argv + ["--policy", "proposed"]) == 0
+    capsys.readouterr()
+    assert cli.main(argv + ["--policy", "trim_schedule"]) == 0
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("case4"))
+    assert row.split()[:3] == ["case4", "mujoco-6dof", "trim_schedule"]  # task, plant, policy
     today = EpisodeLog.load(tmp_path / "case4_seed0_T2s_proposed_mujoco-6dof.npz")
-    trimmed = EpisodeLog.load(tmp_path / "case4_seed0_T2s_proposed_mujoco-6dof_trim_scheduleTrue.npz")
+    trimmed = EpisodeLog.load(tmp_path / "case4_seed0_T2s_trim_schedule_mujoco-6dof.npz")
+    assert trimmed.meta["flown"]["policy"] == "trim_schedule"
     # the allocator's centre moved to the trim's fins: the commanded fins differ by more than
     # rounding (exact equality would mean the flag was dropped on the way)
     assert np.max(np.abs(trimmed["fins"] - today["fins"])) > 1e-4
@@ -106,14 +110,17 @@ def test_run_with_the_trim_schedule_keeps_its_own_log(tmp_path, capsys):
     "argv,message",
     [
         (["run", "case9", "--plant", "paper"], "unknown task 'case9'"),
-        (["run", "nominal", "--plant", "ocean"], "unknown plant 'ocean'"),
-        (["run", "nominal", "--plant", "paper", "--controller", "lqr"], "unknown controller 'lqr'"),
-        (["run", "nominal", "--plant", "paper", "--duration", "-3"], "positive"),
-        (["run", "nominal", "--plant", "paper", "--angle", "10"], "stuck_sweep task only"),
+        (["run", "nominal", "--plant", "ocean"], "Plant 'ocean' does not exist"),
+        (["run", "nominal", "--plant", "paper", "--controller", "lqr"], "unknown policy 'lqr'"),
+        (["run", "nominal", "--plant", "paper", "--duration", "-3"], "must be in (0, 1e+07] s, got -3.0"),
+        (
+            ["run", "nominal", "--plant", "paper", "--angle", "10"],
+            "--angle applies to the tasks ['stuck_sweep'] only, not to 'nominal'",
+        ),
         (["run", "stuck_sweep", "--plant", "paper", "--angle", "45"], "[-30, 30]"),
         (
-            ["run", "case4", "--plant", "paper", "--trim-schedule"],
-            "trim_schedule=True needs the lateral hold",
+            ["run", "case4", "--plant", "paper", "--policy", "trim_schedule"],
+            "policy 'trim_schedule' flies the 6-DOF plant only",
         ),
         (["list", "--tag", "fast"], "unknown tag 'fast'"),
         (["fly"], "invalid choice"),
@@ -187,8 +194,8 @@ def test_demo_writes_video_plot_and_log_and_says_where(tmp_path, capsys):
     )
     assert code == 0
     out = capsys.readouterr().out
-    names = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("demo_"))
-    stem = "demo_nominal_seed0_T0.4s_proposed_mujoco"
+    names = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("nominal_"))
+    stem = "nominal_seed0_T0.4s_auto_mujoco"
     assert names == [f"{stem}.mp4", f"{stem}.npz", f"{stem}_tracking.png"]
     for name in names:
         assert str(tmp_path / name) in out
@@ -196,7 +203,7 @@ def test_demo_writes_video_plot_and_log_and_says_where(tmp_path, capsys):
 
     assert read_video(tmp_path / f"{stem}.mp4").shape == (5, 64, 96, 3)  # t = 0, 0.1, ..., 0.4 s
     # The second clip: case 5 on three plants, as long as --duration.
-    clip = tmp_path / "compare_case5_seed0_T0.4s_proposed_mujoco+mujoco-6dof+paper.mp4"
+    clip = tmp_path / "compare_case5_seed0_T0.4s_auto_mujoco+mujoco-6dof+paper.mp4"
     assert str(clip) in out
     assert read_video(clip).shape == (5, 64, 96, 3)
     assert (tmp_path / f"{stem}_tracking.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -226,8 +233,8 @@ def test_run_with_video_on_the_paper_plant(tmp_path, capsys):
         ]
     )
     assert code == 0
-    assert (tmp_path / "case1_seed0_T0.2s_proposed_paper.mp4").exists()
-    assert "case1_seed0_T0.2s_proposed_paper.mp4" in capsys.readouterr().out
+    assert (tmp_path / "case1_seed0_T0.2s_auto_paper.mp4").exists()
+    assert "case1_seed0_T0.2s_auto_paper.mp4" in capsys.readouterr().out
 
 
 def test_unknown_camera_exits_2_and_leaves_nothing(tmp_path, capsys):
@@ -285,7 +292,7 @@ def test_a_stop_signal_keeps_the_partial_log_says_where_and_exits_128_plus_signa
     proc.send_signal(signum)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err
-    partial = tmp_path / "nominal_seed0_T10000s_proposed_paper.partial.npz"
+    partial = tmp_path / "nominal_seed0_T10000s_auto_paper.partial.npz"
     assert f"the episode in progress is kept in {partial}" in err
     assert f"interrupted ({signal.Signals(signum).name})" in err and "Traceback" not in err
     log = EpisodeLog.load(partial)
@@ -335,37 +342,39 @@ def test_runs_with_other_seeds_leave_their_own_files(tmp_path, capsys):
     assert _run(tmp_path, "random_start", "--seed", "1", "--duration", "0.2") == 0
     assert _run(tmp_path, "random_start", "--seed", "2", "--duration", "0.2") == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == [f"random_start_seed{s}_T0.2s_proposed_paper.npz" for s in (1, 2)]
+    assert names == [f"random_start_seed{s}_T0.2s_auto_paper.npz" for s in (1, 2)]
     logs = [EpisodeLog.load(tmp_path / n) for n in names]
     assert [log.meta["seed"] for log in logs] == [1, 2]
     assert logs[0]["z"][0] != logs[1]["z"][0]  # two random starts, not one file twice
 
 
 def test_a_short_run_keeps_the_partial_log_of_another_run(tmp_path, monkeypatch, capsys):
-    from xauv_mj.experiments import runner
+    from xauv_mj.experiments import simulate
 
     def interrupt(env, k, row):
         if k == 20:
             raise KeyboardInterrupt
 
-    original = runner.run_episode
+    original = simulate.run_episode
     monkeypatch.setattr(
-        runner, "run_episode", lambda env, policy, **kw: original(env, policy, **{**kw, "on_step": interrupt})
+        simulate,
+        "run_episode",
+        lambda env, policy, **kw: original(env, policy, **{**kw, "on_step": interrupt}),
     )
     assert _run(tmp_path, "nominal") == 130  # the default 150 s run, interrupted
-    partial = tmp_path / "nominal_seed0_proposed_paper.partial.npz"
+    partial = tmp_path / "nominal_seed0_auto_paper.partial.npz"
     assert f"kept in {partial}" in capsys.readouterr().err
-    monkeypatch.setattr(runner, "run_episode", original)
+    monkeypatch.setattr(simulate, "run_episode", original)
     assert _run(tmp_path, "nominal", "--duration", "2") == 0
     assert EpisodeLog.load(partial).n_steps == 21
-    assert (tmp_path / "nominal_seed0_T2s_proposed_paper.npz").exists()
+    assert (tmp_path / "nominal_seed0_T2s_auto_paper.npz").exists()
 
 
 @pytest.mark.parametrize(
     "extra,message",
     [
         (["--seed", "-1"], "argument --seed: seed must be None or an integer 0..4294967295, got -1"),
-        (["--seed", "x"], "argument --seed: expected a whole number, got 'x'"),
+        (["--seed", "x"], "argument --seed: expected a whole number 0..2**32-1, got 'x'"),
         (["--duration", "1e308"], "argument --duration: time_limit must be in (0, 1e+07] s, got 1e+308"),
     ],
 )
@@ -383,7 +392,7 @@ def test_an_empty_out_is_a_usage_error(tmp_path, capsys, monkeypatch):
 
 
 def test_a_target_that_is_a_folder_exits_1_naming_it(tmp_path, capsys):
-    target = tmp_path / "nominal_seed0_T0.2s_proposed_paper.npz"
+    target = tmp_path / "nominal_seed0_T0.2s_auto_paper.npz"
     target.mkdir()
     assert _run(tmp_path, "nominal", "--duration", "0.2") == 1
     err = capsys.readouterr().err
@@ -399,7 +408,7 @@ def test_sweep_summaries_of_other_durations_are_separate_files(tmp_path, monkeyp
     assert _run(tmp_path, "stuck_sweep", "--duration", "0.4", "--seed", "3") == 0
     summaries = sorted(p.name for p in tmp_path.glob("*_summary.csv"))
     assert summaries == [
-        "stuck_sweep_fin1_seed0_T0.2s_proposed_paper_summary.csv",
-        "stuck_sweep_fin1_seed3_T0.4s_proposed_paper_summary.csv",
+        "stuck_sweep_seed0_T0.2s_auto_paper_summary.csv",
+        "stuck_sweep_seed3_T0.4s_auto_paper_summary.csv",
     ]
     assert len(list(tmp_path.glob("stuck_sweep_angle_deg*.npz"))) == 4

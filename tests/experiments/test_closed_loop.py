@@ -1,6 +1,7 @@
 """Closed loop on the paper's 3-DOF plant: Section 4.2 (nominal), 4.3 (cases 1-3), 4.4 (cases 4-8).
 
-Every run goes through the runner (the task suite's 'paper' plant, two RK4 steps per control step).
+Every run is an Episode on the task suite's 'paper' plant (two RK4 steps per control step), flown by
+the controller it names (the policies of the paper's laws, xauv_mj/control/registry.py).
 Position error = Euclidean distance from (x, z) to (x_d(t), z_d(t)); steady state is t >= 50 s.
 Each 150 s run is 7500 control steps; runs are shared through module-scoped fixtures.
 """
@@ -11,10 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
+from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.control.paper.trajectory import DepthChange
-from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.experiments import runner
+from xauv_mj.control.registry import make_policy
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import run_episode, simulate
 from xauv_mj.tasks import paper
 from xauv_mj.tasks.base import CONTROL_TIMESTEP
 from xauv_mj.tasks.common import make_environment
@@ -30,7 +32,8 @@ STUCK_TASKS = ("case4", "case5", "case6", "case7", "case8", "case8_xi1")
 
 
 def _run(task="nominal", controller="proposed", options=None):
-    return runner.run(task, controller, "paper", control_options=options).log
+    """The log of ``task`` on the paper plant flown by ``controller`` with ControlOptions fields ``options``."""
+    return simulate(Episode(task, "paper", controller, policy_options=options or {})).log
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +111,7 @@ def test_disturbance_observers_in_closed_loop(disturbed):
         [disturbance_case(1)(t, u, w, q) for t, u, w, q in zip(log["t"], log["u"], log["w"], log["q"])]
     )
     for i, key in enumerate(("d_u", "d_w", "d_q")):
-        np.testing.assert_allclose(log[key], d[:, i], atol=1e-15)  # the runner logs the applied d
+        np.testing.assert_allclose(log[key], d[:, i], atol=1e-15)  # the log has the applied d
         err = np.abs(log[key + "_hat"] - d[:, i])[late].max()
         assert err < 2.5e-3, (key, err)
 
@@ -131,13 +134,13 @@ def test_stuck_fin_cases_track(stuck_runs, task):
 
 def test_printed_f_is_the_one_that_tracks():
     """Erratum 5: with Section 4.1's gains the corrected cross term makes the loop oscillate."""
-    s = _run(options=ControlOptions(f_los="corrected")).statistics()
+    s = _run(options={"f_los": "corrected"}).statistics()
     assert s["AVE"] > 1.0  # measured AVE 4.2 m: it never settles (pitch and thrust saturate)
 
 
 def test_conditional_surge_integral_removes_the_windup_offset(stats):
     """The steady 6 mm along-track offset is surge-surface windup from the start-up saturation."""
-    s = _run(options=ControlOptions(surge_integral="conditional")).statistics()
+    s = _run(options={"surge_integral": "conditional"}).statistics()
     assert s["AVE"] < 0.5 * stats["proposed"]["AVE"]  # measured 0.26 cm against 0.70 cm
 
 
@@ -149,7 +152,7 @@ def _episode(sc, *, control_timestep=CONTROL_TIMESTEP, trajectory=None):
         trajectory=trajectory,
         environment_kwargs={"control_timestep": control_timestep},
     )
-    return runner.run_episode(env, ControllerPolicy.for_environment(env, "proposed"))
+    return run_episode(env, make_policy("proposed", env))
 
 
 def test_result_does_not_depend_on_the_control_step(stats):
@@ -170,10 +173,14 @@ def test_library_works_on_another_trajectory():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        (dict(params="REMUS"), "params must be a VehicleParams, got 'REMUS'"),
-        (dict(control_options={"f_los": "corrected"}), "control_options must be a ControlOptions"),
+        (dict(options={"params": "REMUS"}), "params must be a VehicleParams, got 'REMUS'"),
+        (dict(policy_options={"f_los": "bogus"}), "ControlOptions.f_los must be one of"),
+        (
+            dict(policy_options={"control_options": {"f_los": "corrected"}}),
+            r"policy 'proposed' takes no option\(s\) \['control_options'\]",
+        ),
     ],
 )
 def test_bad_plant_and_controller_readings_are_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        runner.run("nominal", "proposed", "paper", time_limit=1.0, **kwargs)
+        simulate(Episode("nominal", "paper", "proposed", duration=1.0, **kwargs))

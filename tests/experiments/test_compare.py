@@ -8,6 +8,7 @@ import pytest
 
 from xauv_mj import cli
 from xauv_mj.experiments import compare, ghosts, render
+from xauv_mj.experiments.episode import Episode
 
 _SIZE = dict(width=320, height=240)  # pixels: the hull spans ~60 px at the follow camera's 5.5 m
 
@@ -42,6 +43,11 @@ def _hull_centre(video, plant, k=0):
     return data.geom_xpos[video.model.geom("hull").id].copy()
 
 
+def _check(task, plants):
+    """The comparison's episodes of ``task`` on ``plants``, checked as compare() checks them."""
+    return compare.check_episodes([Episode(task, plant) for plant in plants])
+
+
 # ------------------------------------------------------------------------------------------------
 # Bad input.
 
@@ -57,7 +63,7 @@ def _hull_centre(video, plant, k=0):
 )
 def test_bad_plants_or_task_are_value_errors_naming_them(task, plants, named):
     with pytest.raises(ValueError, match=named):
-        compare.check_plants(task, plants)
+        _check(task, plants)
 
 
 def test_a_task_missing_from_one_plant_names_that_plant(monkeypatch):
@@ -67,8 +73,14 @@ def test_a_task_missing_from_one_plant_names_that_plant(monkeypatch):
     suite = dict(tasks.plant_module("mujoco-6dof").SUITE)
     suite["only_6dof"] = suite["nominal"]
     monkeypatch.setattr(tasks.plant_module("mujoco-6dof"), "SUITE", suite)
+    monkeypatch.setattr(tasks, "TASK_NAMES", (*tasks.TASK_NAMES, "only_6dof"))
     with pytest.raises(ValueError, match=r"'only_6dof' is not offered by plant 'paper'"):
-        compare.check_plants("only_6dof", ["mujoco-6dof", "paper"])
+        _check("only_6dof", ["mujoco-6dof", "paper"])
+
+
+def test_episodes_that_differ_in_more_than_their_plant_are_refused():
+    with pytest.raises(ValueError, match="differ only in their plant"):
+        compare.check_episodes([Episode("case5", "mujoco"), Episode("case5", "paper", seed=1)])
 
 
 @pytest.mark.parametrize(
@@ -104,9 +116,11 @@ def test_largest_gap_is_the_farthest_pair_at_its_time():
 
 def test_compare_runs_every_plant_and_writes_logs_figures_and_video(tmp_path):
     options = render.VideoOptions(width=64, height=48, fps=4.0, speedup=1.0, camera="follow")
-    res = compare.compare("nominal", ["mujoco", "paper"], out_dir=tmp_path, time_limit=1.0, video=options)
-    assert set(res.results) == {"mujoco", "paper"}
-    assert all(r.log.n_steps == 51 for r in res.results.values())  # 1 s at 0.02 s and the start
+    episodes = [Episode("nominal", plant, "proposed", duration=1.0) for plant in ("mujoco", "paper")]
+    res = compare.compare(episodes, out_dir=tmp_path, video=options)
+    assert set(res.logs) == {"mujoco", "paper"}
+    assert all(log.n_steps == 51 for log in res.logs.values())  # 1 s at 0.02 s and the start
+    assert res.flown == {"mujoco": "proposed", "paper": "proposed"}
     names = [f.rsplit("/", 1)[-1] for f in res.files]
     assert any(n.endswith("_plants.png") for n in names) and any(n.endswith(".mp4") for n in names)
     frames = render.read_video(next(f for f in res.files if f.endswith(".mp4")))
@@ -207,23 +221,27 @@ def test_a_6dof_ghost_takes_its_heading_from_the_log():
 
 def test_a_plant_that_diverges_is_compared_up_to_its_divergence(tmp_path, monkeypatch):
     from xauv_mj.errors import DivergenceError
-    from xauv_mj.experiments import runner
+    from xauv_mj.experiments import simulate
+    from xauv_mj.vehicle.paper_physics import PaperPhysics
 
-    real_run = runner.run
+    real_run_episode = simulate.run_episode
 
-    def run(task, controller, plant, **kwargs):
-        if plant != "paper":
-            return real_run(task, controller, plant, **kwargs)
-        # The paper plant "diverges" at 0.5 s: the runner has kept its rows in a .partial.npz.
-        res = real_run(task, controller, plant, **{**kwargs, "time_limit": 0.5, "out_dir": None})
-        path = res.log.save(tmp_path / "paper.partial.npz")
-        kwargs["on_partial"](path)
-        raise DivergenceError("test: the state left the finite numbers")
+    def diverge(env, k, row):
+        if k == 25:
+            raise DivergenceError("test: the state left the finite numbers")
 
-    monkeypatch.setattr(compare.runner, "run", run)
+    def run_episode(env, policy, **kwargs):
+        if isinstance(env.physics, PaperPhysics):
+            # The paper plant "diverges" at 0.5 s: the executor keeps the rows it had in a .partial.npz.
+            kwargs["on_step"] = diverge
+        return real_run_episode(env, policy, **kwargs)
+
+    monkeypatch.setattr(simulate, "run_episode", run_episode)
     options = render.VideoOptions(width=64, height=48, fps=4.0, speedup=1.0)
-    res = compare.compare("nominal", ["mujoco", "paper"], out_dir=tmp_path, time_limit=1.0, video=options)
-    assert res.results["paper"].log.n_steps == 26 and res.results["mujoco"].log.n_steps == 51
+    episodes = [Episode("nominal", plant, "proposed", duration=1.0) for plant in ("mujoco", "paper")]
+    res = compare.compare(episodes, out_dir=tmp_path, video=options)
+    assert res.logs["paper"].n_steps == 26 and res.logs["mujoco"].n_steps == 51
+    assert str(tmp_path / f"{episodes[1].name}.partial.npz") in res.files
     assert "diverged at t = 0.50 s" in res.diverged["paper"]
     assert "paper diverged at t = 0.50 s" in compare.report(res)
     assert res.gap.time <= 0.5 + 1e-9  # over the rows both plants have (k dt rounds)

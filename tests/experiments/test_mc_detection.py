@@ -5,9 +5,10 @@ import types
 
 import pytest
 
-from xauv_mj.experiments import mc_summary
+from xauv_mj.experiments import executor, mc_summary
 from xauv_mj.experiments import montecarlo as mc
 from xauv_mj.experiments import real_conditions as rc
+from xauv_mj.experiments.measures import SUMMARY, detection_delays, false_alarms
 from xauv_mj.vehicle.faults import Fault
 
 
@@ -19,15 +20,22 @@ def test_delay_is_flag_time_minus_fault_time_and_other_fins_are_false_alarms():
     task = types.SimpleNamespace(faults=(Fault("jam", 40.0, 1), Fault("thrust_loss", 40.0, 1, 0.5)))
     policy = _policy({1: 41.5, 3: 12.0})
     # the thrust loss is not the fin detector's to find, so it has no delay
-    assert mc.detection_delays(task, policy) == {"fin 1 jam": pytest.approx(1.5)}
-    assert mc.false_alarms(task, policy) == [3]
-    assert math.isnan(mc.detection_delays(task, _policy({}))["fin 1 jam"])  # missed
-    assert mc.detection_delays(task, types.SimpleNamespace(detector=None)) == {}
+    assert detection_delays(task, policy) == {"fin 1 jam": pytest.approx(1.5)}
+    assert false_alarms(task, policy) == [3]
+    assert math.isnan(detection_delays(task, _policy({}))["fin 1 jam"])  # missed
+    assert detection_delays(task, types.SimpleNamespace(detector=None)) == {}
+    assert false_alarms(task, types.SimpleNamespace(detector=None)) == []
+    # a wrapping policy's detector is found on its inner policy (registry.detector)
+    wrapped = types.SimpleNamespace(inner=policy)
+    assert detection_delays(task, wrapped) == {"fin 1 jam": pytest.approx(1.5)}
 
 
 def test_a_runaway_episode_row_has_its_detection_delay():
-    episode = mc.plan("fin_runaway", 1, task_kwargs={"fault_time": 10.0}, time_limit=13.0)[0]
-    row = mc.run_one(episode)
+    (episode,) = mc.plan(
+        "fin_runaway", 1, policies=("proposed",), options={"fault_time": 10.0}, duration=13.0
+    )
+    (result,) = executor.execute([episode], measure=SUMMARY)
+    row = result.value
     assert row["status"] == "ok" and row["false_alarms"] == []
     # the fin leaves the healthy-servo model within a few control steps; the detector then needs
     # 80 % abnormal samples of its 0.5 s window (control/fault_detection.py): well under 1.5 s
@@ -38,7 +46,7 @@ def _row(seed, delay, alarms=()):
     return dict(
         plant="mujoco",
         task="fin_jam",
-        controller="proposed",
+        policy="proposed",
         seed=seed,
         status="ok",
         AVE=0.01,
@@ -49,7 +57,7 @@ def _row(seed, delay, alarms=()):
 
 
 def test_summary_counts_detected_missed_and_early_and_the_report_shows_them():
-    # stored rows: a NaN delay is written as null (montecarlo._jsonable)
+    # a missed fault has no finite delay: NaN in a row, or null (None) as strict JSON writes it
     rows = [_row(0, 1.0), _row(1, 2.0), _row(2, 3.0), _row(3, None, [2]), _row(4, -5.0)]
     (s,) = mc_summary.summarize(rows)
     d = s["detection_delays"]["fin 1 jam"]

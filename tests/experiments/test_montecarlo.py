@@ -7,14 +7,17 @@ import numpy as np
 import pytest
 
 from xauv_mj import cli
-from xauv_mj.experiments import mc_summary
+from xauv_mj.experiments import cache, executor, mc_summary
 from xauv_mj.experiments import montecarlo as mc
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.measures import SUMMARY
+from xauv_mj.experiments.simulate import simulate
 
 DURATION = 50.5  # s: just past the 50 s start of the steady-state window, so AVE and MAX exist
 
 
-def _episodes(n=2, controllers=("proposed",)):
-    return mc.plan("uncertain", n, controllers=controllers, time_limit=DURATION)
+def _episodes(n=2, policies=("proposed",)):
+    return mc.plan("uncertain", n, policies=policies, duration=DURATION)
 
 
 def _comparable(rows):
@@ -55,8 +58,8 @@ def test_dask_backend_on_a_real_local_cluster_gives_the_same_rows(serial, tmp_pa
 
 
 def test_a_diverging_episode_is_a_failure_with_its_seed_and_the_others_finish(tmp_path):
-    fine = mc.Episode("mujoco", "nominal", "proposed", 0, (), DURATION)
-    wild = mc.Episode("mujoco", "nominal", "proposed", 7, (("current", [50.0, 0.0, 0.0]),), DURATION)
+    fine = Episode("nominal", "mujoco", "proposed", 0, DURATION)
+    wild = Episode("nominal", "mujoco", "proposed", 7, DURATION, options={"current": (50.0, 0.0, 0.0)})
     rows = mc.run([wild, fine], tmp_path, jobs=1)
     by_seed = {r["seed"]: r for r in rows}
     assert by_seed[7]["status"] == "diverged" and "diverged" in by_seed[7]["message"]
@@ -71,7 +74,7 @@ def test_a_diverging_episode_is_a_failure_with_its_seed_and_the_others_finish(tm
 
 def test_summary_quantiles_and_failures_known_answer():
     rows = [
-        dict(plant="p", task="t", controller="c", seed=k, status="ok", AVE=0.01 * (k + 1), MAX=0.01 * (k + 1))
+        dict(plant="p", task="t", policy="c", seed=k, status="ok", AVE=0.01 * (k + 1), MAX=0.01 * (k + 1))
         for k in range(100)
     ]
     rows[99]["MAX"] = 2.0  # lost the path: beyond one hull length
@@ -102,21 +105,67 @@ def test_the_episode_errors_are_the_true_ones_under_realistic_sensors():
     # Monte Carlo's e_x, e_z must come from the physics, so on the planar plant their norm is the
     # task's true error to rounding, where the observed ones would differ by centimetres.
     (episode,) = mc.plan(
-        "nominal", 1, plants=("mujoco",), task_kwargs={"sensors": "realistic"}, time_limit=5.0
+        "nominal", 1, plants=("mujoco",), policies=("proposed",), sensors="realistic", duration=5.0
     )
-    arrays, _, _ = mc._simulate(episode)
+    arrays = simulate(episode, record="tracking").tracking
     np.testing.assert_allclose(np.hypot(arrays["e_x"], arrays["e_z"]), arrays["error"], atol=1e-12)
 
 
 def test_a_row_with_a_sensor_preset_option_is_stored_as_json(tmp_path):
-    # A sweep passes a SensorPreset (with an infinite servo limit) as a task option; its row is
-    # written as JSON with the preset's fields, and a rerun finds it (resume).
+    # A sweep passes a SensorPreset (with an infinite servo limit) as the episodes' sensors; its row
+    # is written as JSON with the preset's fields, and a rerun finds it (resume).
     from xauv_mj.sensors.presets import scaled_noise
 
     preset = scaled_noise("realistic", 0.1, servo_rate_limit=math.inf)
-    episodes = mc.plan("nominal", 1, task_kwargs={"sensors": preset}, time_limit=0.5)
+    episodes = mc.plan("nominal", 1, policies=("proposed",), sensors=preset, duration=0.5)
     (row,) = mc.run(episodes, tmp_path)
     assert row["status"] == "ok"
-    assert row["task_kwargs"]["sensors"]["fix_noise"] == pytest.approx(0.02)
-    assert row["task_kwargs"]["sensors"]["servo_rate_limit"] == "inf"
-    assert mc.pending(tmp_path, episodes) == []
+    assert row["episode"]["sensors"]["fix_noise"] == pytest.approx(0.02)
+    assert row["episode"]["sensors"]["servo_rate_limit"] == "inf"
+    assert mc.stored(tmp_path, episodes) == 1
+
+
+def test_rows_name_the_policy_and_what_it_flew(serial):
+    _, rows = serial
+    for row in rows:
+        assert row["policy"] == "proposed" and row["flown"] == "proposed" and "controller" not in row
+        assert row["options"] == {} and row["task"] == "uncertain" and row["plant"] == "mujoco"
+    (auto,) = mc.plan("uncertain", 1, duration=DURATION)  # the default policy is auto
+    assert auto.policy == "auto"
+
+
+def _not_json(store, episode, row):
+    store.path(episode).write_text("{not json")
+
+
+def _other_version(store, episode, row):
+    cache.save_json(store.path(episode), store.key(episode), "another version", row)
+
+
+def _other_key(store, episode, row):
+    cache.save_json(store.path(episode), store.key(episode.replace(seed=99)), store.version, row)
+
+
+def _not_a_row(store, episode, row):
+    cache.save_json(store.path(episode), store.key(episode), store.version, dict(row, AVE="small"))
+
+
+@pytest.mark.parametrize("damage", [_not_json, _other_version, _other_key, _not_a_row])
+def test_a_bad_stored_row_is_recomputed_with_a_warning_naming_it(serial, tmp_path, damage, capsys):
+    """Rows are cache entries: one written through the Store is read back, not run; one that does not
+    decode, is for another code version or episode, or is no SUMMARY row is run again, with one
+    warning line naming its file."""
+    _, rows = serial
+    episodes = _episodes()
+    store = executor.Store(tmp_path / mc.EPISODE_DIR, SUMMARY)
+    store.save(episodes[0], rows[0])
+    damage(store, episodes[1], rows[1])
+    capsys.readouterr()
+    new = []
+    again = mc.run(episodes, tmp_path, on_row=new.append)
+    err = capsys.readouterr().err
+    assert [r["seed"] for r in new] == [1]  # only the damaged row ran
+    assert err.count("\n") == 1 and str(store.path(episodes[1])) in err
+    assert "xauv: warning: recomputing a bad stored result" in err
+    assert _comparable(again) == _comparable(rows)
+    assert mc.stored(tmp_path, episodes) == 2 and capsys.readouterr().err == ""

@@ -1,17 +1,21 @@
 """The conditions report from known rows; the montecarlo command end to end; the condition tasks."""
 
+import json
+import math
+
 import pytest
 
 from xauv_mj import cli, tasks
 from xauv_mj.experiments import real_conditions as rc
+from xauv_mj.experiments.episode import Episode
 
 
-def _rows(controller, n, fail_every=0, ave=0.01):
+def _rows(policy, n, fail_every=0, ave=0.01):
     return [
         dict(
             plant="mujoco",
             task="random_start",
-            controller=controller,
+            policy=policy,
             seed=k,
             status="ok",
             AVE=ave,
@@ -40,9 +44,45 @@ def test_report_gives_the_ratio_and_what_breaks_first():
 
 def test_conditions_table_is_data_with_unique_folders():
     assert len({c.folder for c in rc.CONDITIONS}) == len(rc.CONDITIONS)
-    for c in rc.CONDITIONS:  # every row builds: plant, task and options exist
+    for c in (*rc.CONDITIONS, *rc.SWEEP_CONDITIONS):  # every row builds: plant, task and options exist
         # 100 s, the report's duration: a random fault time is drawn in [30 s, 0.8 T]
-        tasks.load(c.plant, c.task, task_kwargs={**dict(c.options), "time_limit": 100.0})
+        episodes = rc._plan(c, 2, 100.0, None)  # the Monte Carlo's plan builds one environment
+        assert [(e.plant, e.task, e.policy, e.seed) for e in episodes] == [
+            (c.plant, c.task, p, k) for p in c.policies for k in (0, 1)
+        ]
+        assert {**dict(episodes[0].options), "sensors": episodes[0].sensors} == {
+            "sensors": None,
+            **dict(c.options),
+        }
+
+
+def test_run_conditions_stores_the_rows_and_collect_reads_them_back(tmp_path, capsys):
+    """``policies`` replaces a condition's own; the rows are stored per condition and a report of a
+    partial run (collect) finds exactly those, none run."""
+    cond = rc.Condition("noisy", "mujoco", "random_start", (("sensors", "realistic"),), policies=("pid",))
+    other = rc.Condition("calm", "mujoco", "random_start")
+    results = rc.run_conditions(tmp_path, n=2, duration=0.5, conditions=(cond,), policies=("proposed",))
+    rows = results["noisy"]
+    assert [(r["policy"], r["seed"], r["status"]) for r in rows] == [
+        ("proposed", 0, "ok"),
+        ("proposed", 1, "ok"),
+    ]
+    assert all(r["episode"]["sensors"] == "realistic" for r in rows)
+    assert (tmp_path / cond.folder / "results.csv").stat().st_size > 0
+    assert "noisy: 2 episodes" in capsys.readouterr().out
+    found = rc.collect(tmp_path, n=3, duration=0.5, conditions=(cond, other), policies=("proposed",))
+    assert list(found) == ["noisy"]  # the calm condition has no folder; seed 2 has no row
+    assert json.dumps(found["noisy"], sort_keys=True) == json.dumps(rows, sort_keys=True)
+    assert rc.collect(tmp_path, n=2, duration=0.5, conditions=(cond,)) == {}  # its own policy, pid: none
+
+
+def test_a_stall_study_of_nothing_stored_is_a_table_of_nan(tmp_path):
+    rows = rc.stall_study(tmp_path, run=False)
+    assert [r["task"] for r in rows] == list(rc.STALL_TASKS)
+    assert all(
+        r["policy"] == "proposed" and math.isnan(r["linear_AVE"]) and math.isnan(r["stall_MAX"]) for r in rows
+    )
+    assert "| nominal | - | - | - | - |" in rc.stall_markdown(rows)
 
 
 def test_montecarlo_command_writes_table_summary_and_figures(tmp_path, capsys):
@@ -53,6 +93,8 @@ def test_montecarlo_command_writes_table_summary_and_figures(tmp_path, capsys):
         "1",
         "--duration",
         "50.5",
+        "--policy",
+        "proposed",
         "--jobs",
         "1",
         "--out",
@@ -78,9 +120,10 @@ def test_cross_current_is_a_6dof_task_only():
 
 
 def test_net_buoyancy_of_a_row_is_the_drawn_plants():
-    row = dict(task="random_start", plant="paper", seed=3, time_limit=1.0, task_kwargs={})
+    episode = Episode("random_start", "paper", "proposed", seed=3, duration=1.0)
+    row = dict(task="random_start", plant="paper", seed=3, episode=episode.to_dict())
     assert rc.net_buoyancy(row) == pytest.approx(7.0)  # Table 1: B - W = 306 - 299 N
-    row["task_kwargs"] = {"uncertainty": 0.2}
+    row["episode"] = episode.replace(options={"uncertainty": 0.2}).to_dict()
     env = tasks.load(
         "paper", "random_start", task_kwargs={"uncertainty": 0.2, "random": 3, "time_limit": 1.0}
     )

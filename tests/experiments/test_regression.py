@@ -14,6 +14,8 @@ Tolerances:
 - proposed controller, every column: 1e-9 relative to the larger of the sample and the column's
   RMS (a column that crosses zero has no relative scale of its own). Reordered floating-point sums
   differ by an ulp; the closed loop contracts, so such differences stay far below 1e-9 over 150 s.
+- The 6-DOF plant's ``error`` is pinned as the vertical-plane error it was recorded as
+  (record_reference_numbers.pinned_log): the log's own counts the lateral deviation since.
 - PID and SMC: their statistics within 0.1 %. SMC's sign function switches on differences of an
   ulp, so its samples may part while its statistics may not; that holds for reordered sums (an
   ulp), not for a change of the computed function: the allocation's 1e-8 moved them by 1.4 %.
@@ -23,9 +25,7 @@ import json
 import math
 
 import pytest
-from record_reference_numbers import PATH, PLANTS, SAMPLE_TIMES, TASKS, flat_columns
-
-from xauv_mj.experiments import runner
+from record_reference_numbers import PATH, PLANTS, SAMPLE_TIMES, TASKS, flat_columns, pinned_log
 
 _REFERENCE = json.loads(PATH.read_text())
 
@@ -34,7 +34,7 @@ _REFERENCE = json.loads(PATH.read_text())
 @pytest.mark.parametrize("task", TASKS)
 def test_proposed_controller_logs_are_unchanged(task, plant):
     ref = _REFERENCE[f"{task}/proposed/{plant}"]
-    log = runner.run(task, "proposed", plant).log
+    log = pinned_log(task, "proposed", plant)
     assert log.n_steps == ref["n_steps"]
     columns = flat_columns(log)
     missing = sorted(set(ref["samples"]) - set(columns))
@@ -56,6 +56,6 @@ def test_proposed_controller_logs_are_unchanged(task, plant):
 @pytest.mark.parametrize("controller", ["pid", "smc"])
 def test_baseline_statistics_are_unchanged(controller, task, plant):
     ref = _REFERENCE[f"{task}/{controller}/{plant}"]
-    stats = runner.run(task, controller, plant).statistics
+    stats = pinned_log(task, controller, plant).statistics()
     for key in ("AVE", "MAX", "STDEV"):
         assert math.isclose(stats[key], ref[key], rel_tol=1e-3), (key, stats[key], ref[key])

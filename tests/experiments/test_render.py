@@ -5,14 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.experiments import render, runner
+from xauv_mj.experiments import executor, render
+from xauv_mj.experiments.episode import Episode
 
 _SMALL = dict(width=160, height=120)  # pixels: enough to find the hull, fast on a software renderer
 
 
 @pytest.fixture(scope="module")
 def video():
-    env = runner.make_environment("nominal", "mujoco", time_limit=1.0)
+    env = Episode("nominal", "mujoco", duration=1.0).environment(scenery=True)
     env.reset()
     v = render.EpisodeVideo(
         env, render.VideoOptions(**_SMALL), controller="proposed", scenario="nominal", plant="mujoco"
@@ -98,8 +99,10 @@ def test_reference_path_and_trail_are_drawn(video):
 @pytest.mark.parametrize("plant", ["paper", "mujoco"])
 def test_episode_mp4_is_written_and_decodes_with_the_expected_frames(tmp_path, plant):
     options = render.VideoOptions(width=96, height=64, fps=10.0, speedup=1.0)
-    res = runner.run("case5", "proposed", plant, time_limit=0.4, out_dir=tmp_path, video=options)
-    path = res.files["video"]
+    episode = Episode("case5", plant, "proposed", duration=0.4)
+    (res,) = executor.execute([episode], store=tmp_path, video=options)
+    path = res.value.meta["video"]
+    assert path == str(tmp_path / f"{episode.name}.mp4")
     frames = render.read_video(path)
     # One frame every 0.1 s of simulated time from t = 0 to 0.4 s inclusive.
     assert options.frame_count(0.4) == 5
@@ -133,12 +136,9 @@ def test_an_interrupted_video_leaves_no_partial_mp4(tmp_path, monkeypatch):
 
     monkeypatch.setattr(render.EpisodeVideo, "on_step", failing)
     with pytest.raises(KeyboardInterrupt):
-        runner.run(
-            "nominal",
-            "pid",
-            "paper",
-            time_limit=1.0,
-            out_dir=tmp_path,
+        executor.execute(
+            [Episode("nominal", "paper", "pid", duration=1.0)],
+            store=tmp_path,
             video=render.VideoOptions(width=64, height=48, fps=50.0, speedup=1.0),
         )
     assert [p.name for p in tmp_path.iterdir()] == ["nominal_seed0_T1s_pid_paper.partial.npz"]

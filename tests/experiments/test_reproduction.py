@@ -8,11 +8,11 @@ import re
 import numpy as np
 import pytest
 
+from xauv_mj.experiments import executor
 from xauv_mj.experiments.reproduction import reproduce
-from xauv_mj.experiments.reproduction.cache import load_log
 from xauv_mj.experiments.reproduction.claims import claims
 from xauv_mj.experiments.reproduction.report import write_report
-from xauv_mj.experiments.reproduction.scenarios import Run, paper_scenarios
+from xauv_mj.experiments.reproduction.scenarios import Run, paper_runs, paper_scenarios, with_horizontal
 
 
 @pytest.fixture(scope="module")
@@ -60,10 +60,9 @@ def test_claims_are_computed_from_the_runs(quick, tmp_path):
     out, _ = quick
     scenarios = paper_scenarios(quick=True)
     key = Run(scenarios["nominal"], "pid", "paper").key
-    cached = sorted((out / "cache").glob(f"{key}_*.npz"))
-    assert len(cached) == 1
-    stems = [p.stem.rsplit("_", 1) for p in (out / "cache").glob("*.npz")]
-    results = {k: load_log(out / "cache" / f"{k}_{v}.npz", k, v) for k, v in stems}
+    assert (out / "cache" / f"{key}.npz").is_file()  # one entry per episode, named by it
+    store = executor.Store(out / "cache", compress=False)
+    results = {r.key: with_horizontal(store.load(r.episode)) for r in paper_runs(scenarios)}
     before = {c.text: c.confirmed for c in claims(results, scenarios)}
     doctored = dict(results[key])
     doctored["error"] = np.asarray(doctored["error"]) * 1e-3  # PID now tracks a thousand times better
@@ -79,9 +78,11 @@ def test_claims_are_computed_from_the_runs(quick, tmp_path):
     assert isinstance(smallest_before, bool)
 
 
-def test_second_run_uses_the_cache(quick):
+def test_second_run_uses_the_cache(quick, capfd):
     out, first = quick
+    capfd.readouterr()
     again = reproduce(out, jobs=1, quick=True, progress=False)
+    assert capfd.readouterr().err == ""  # no entry refused: nothing recomputed
     assert first["ran"] == first["episodes"] > 0
     # Every episode and the errata runs come from the cache: only rendering remains.
     assert again["episodes"] == first["episodes"] and again["ran"] == 0
@@ -101,19 +102,29 @@ def test_cli_rejects_bad_input_with_a_named_value(tmp_path, capsys):
 
 
 def test_code_version_hashes_the_simulation_code_only():
-    from xauv_mj.experiments.reproduction.cache import _simulation_sources
+    from xauv_mj.experiments.cache import _simulation_sources, code_version
 
     names = set(_simulation_sources())
     for name in (
-        "experiments/runner.py",
+        "experiments/episode.py",
+        "experiments/simulate.py",
+        "experiments/measures.py",
         "experiments/logs.py",
         "vehicle/physics.py",
         "control/paper/controllers.py",
+        "control/registry.py",
     ):
         assert name in names, name
     assert any(n.startswith("tasks/") for n in names) and any(n.startswith("models/") for n in names)
     # The report, figure and claims code only read the logs: editing them keeps the cache.
     assert not any("report" in n or "figures" in n or "claims" in n or "cli" in n for n in names)
+    # So do the executor and the reports' own modules, unless a report's measure lives there.
+    assert "experiments/executor.py" not in names and "experiments/reproduction/faults.py" not in names
+    faults = "xauv_mj.experiments.reproduction.faults"
+    assert "experiments/reproduction/faults.py" in set(
+        _simulation_sources(("experiments/reproduction/faults.py",))
+    )
+    assert code_version(faults) != code_version() and code_version(faults) == code_version(faults)
 
 
 _REPRODUCE_PAPER = (
@@ -129,11 +140,14 @@ def test_two_concurrent_reproductions_leave_a_consistent_cache_and_report(quick,
     import sys
 
     out, _ = quick
-    (tmp_path / "cache").mkdir()
-    entries = sorted((out / "cache").glob("paper_*.npz")) + sorted((out / "cache").glob("errata_*.json"))
+    # every entry of the paper plant: its episodes, the errata readings and any other section's that
+    # runs there (the fault and 6-DOF sections need the MuJoCo plants)
+    entries = sorted(p for p in (out / "cache").rglob("*_paper.*") if p.is_file())
+    assert any(f.parent.name == "errata" for f in entries)
     for f in entries:
-        shutil.copy(f, tmp_path / "cache" / f.name)
-    for f in sorted((tmp_path / "cache").glob("paper_proposed_*.npz"))[:3]:
+        (tmp_path / f.relative_to(out)).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(f, tmp_path / f.relative_to(out))
+    for f in sorted((tmp_path / "cache").glob("*_proposed_paper.npz"))[:3]:
         f.unlink()  # both processes compute these and write them concurrently
     procs = [
         subprocess.Popen(
@@ -145,7 +159,8 @@ def test_two_concurrent_reproductions_leave_a_consistent_cache_and_report(quick,
     assert [p.returncode for p in procs] == [0, 0], errors
     assert errors == ["", ""]  # no warning: nobody read a half-written entry
     assert sorted(p.name for p in tmp_path.rglob("*tmp*")) == []
-    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == sorted(f.name for f in entries)
+    written = sorted(str(p.relative_to(tmp_path)) for p in (tmp_path / "cache").rglob("*") if p.is_file())
+    assert written == sorted(str(f.relative_to(out)) for f in entries)
     claims_after = json.loads((tmp_path / "claims.json").read_text())
     report_after = (tmp_path / "REPORT.md").read_text()
     again = reproduce(tmp_path, jobs=1, quick=True, plants=("paper",), progress=False)

@@ -1,6 +1,7 @@
 """The reproduction's choice of inverted pairs to fly, and the reason it gives for the others."""
 
-from xauv_mj.experiments.reproduction.six_dof import LEVEL_ENTRY_DURATION, _launch, flyable_inverted_pair
+from xauv_mj.control.six_dof.modes import LEVEL_ENTRY_DURATION
+from xauv_mj.experiments.reproduction.six_dof import _launch, flyable_inverted_pair
 from xauv_mj.experiments.reproduction.six_dof_report import _unflown_reason, pairs_errors_figure
 
 

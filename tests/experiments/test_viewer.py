@@ -16,6 +16,7 @@ import pytest
 
 from xauv_mj import cli
 from xauv_mj.experiments import viewer
+from xauv_mj.experiments.episode import Episode
 
 
 class _FakeHandle:
@@ -52,7 +53,8 @@ def _launch_fake(store):
 @pytest.mark.parametrize("plant", ["mujoco", "paper"])
 def test_view_steps_the_closed_loop_and_draws_the_reference(plant):
     handles = []
-    summary = viewer.view("nominal", plant, duration=0.5, speed=1000.0, launch=_launch_fake(handles))
+    episode = Episode("nominal", plant, duration=0.5)
+    summary = viewer.view(episode, speed=1000.0, launch=_launch_fake(handles))
     (handle,) = handles
     assert summary.steps == 25 == handle.syncs  # 0.5 s of 0.02 s control steps, one sync each
     assert summary.sim_time == pytest.approx(0.5)
@@ -69,23 +71,26 @@ def test_view_steps_the_closed_loop_and_draws_the_reference(plant):
 
 
 def test_view_flies_the_trim_schedule_on_request(monkeypatch):
-    """--trim-schedule reaches the policy: case 4's allocator is then centred on its trim."""
-    policies, calls = [], []
-    build = viewer.ControllerPolicy.for_environment
+    """--policy trim_schedule reaches the policy: case 4's allocator is then centred on its trim."""
+    from xauv_mj.control import registry
 
-    def keep(env, controller, **kwargs):
-        policies.append(build(env, controller, **kwargs))
+    policies, calls = [], []
+    build = registry.build
+
+    def keep(plan, env):
+        policies.append(build(plan, env))
         return policies[-1]
 
-    monkeypatch.setattr(viewer.ControllerPolicy, "for_environment", keep)
-    viewer.view(
-        "case4", "mujoco-6dof", duration=0.1, speed=1000.0, launch=_launch_fake([]), trim_schedule=True
-    )
+    monkeypatch.setattr(registry, "build", keep)
+    episode = Episode("case4", "mujoco-6dof", "trim_schedule", duration=0.1)
+    viewer.view(episode, speed=1000.0, launch=_launch_fake([]))
     (policy,) = policies
+    assert policy.plan.policy == "trim_schedule"
     assert policy.trim_references is not None and policy.trim_references.feasible
-    monkeypatch.setattr(viewer, "view", lambda *a, **k: calls.append(k) or viewer.ViewSummary(0, 0.0, 0.0))
-    assert cli.main(["view", "case4", "--plant", "mujoco-6dof", "--trim-schedule"]) == 0
-    assert calls[0]["trim_schedule"] is True
+    monkeypatch.setattr(viewer, "view", lambda *a, **k: calls.append(a) or viewer.ViewSummary(0, 0.0, 0.0))
+    assert cli.main(["view", "case4", "--plant", "mujoco-6dof", "--policy", "trim_schedule"]) == 0
+    ((shown,),) = calls
+    assert (shown.task, shown.plant, shown.policy) == ("case4", "mujoco-6dof", "trim_schedule")
 
 
 def test_without_a_display_view_exits_2_and_says_why(monkeypatch, capsys):

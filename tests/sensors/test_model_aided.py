@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from xauv_mj import tasks
-from xauv_mj.control.noise_robust import noise_robust_policy_kwargs
-from xauv_mj.experiments import runner
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 from xauv_mj.sensors.model_aided import SurgeFilter
 from xauv_mj.vehicle.paper_model import f_u
 from xauv_mj.vehicle.params import VehicleParams
@@ -42,15 +42,7 @@ def test_dvl_failure_tracking_holds_under_realistic_sensors():
     fails for good at 60 s the true mean error from 90 s is 0.059 m (x 4.6 cm, z 3.1 cm; README
     "Sensors and faults"); with the constant-velocity x filter it was 1.55 m. 0.3 m is half the
     target (3 x the acoustic fix's 0.2 m) and far below the 1.27 m of a controller that never had it."""
-    log = runner.run(
-        "dvl_failure",
-        "proposed",
-        "mujoco",
-        seed=0,
-        time_limit=120.0,
-        task_kwargs={"sensors": "realistic"},
-        policy_kwargs=noise_robust_policy_kwargs(),
-    ).log
+    log = simulate(Episode("dvl_failure", "mujoco", "robust", 0, 120.0, "realistic")).log
     steady = log["t"] >= 90.0
     assert log["error"][steady].mean() < 0.3
 

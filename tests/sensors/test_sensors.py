@@ -207,7 +207,11 @@ def test_bad_presets_are_refused_by_name():
     [
         (["run", "nominal", "--sensors", "bogus"], "'bogus'"),
         (["run", "fin_jam", "--fault-time", "200"], "fault time 200.0 s is outside the episode"),
-        (["run", "nominal", "--fault-time", "10"], "--fault-time applies to the fault tasks only"),
+        (
+            ["run", "nominal", "--fault-time", "10"],
+            "--fault-time applies to the tasks ['fin_jam', 'fin_runaway', 'fin_loss', 'thrust_loss',"
+            " 'dvl_failure'] only, not to 'nominal'",
+        ),
     ],
 )
 def test_cli_refuses_bad_sensor_and_fault_options_with_exit_2(argv, message, tmp_path, capsys):

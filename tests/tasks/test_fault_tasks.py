@@ -1,7 +1,7 @@
 """Closed-loop runs of the mid-run fault tasks on the planar MuJoCo plant (paper's controller).
 
 The sensors are ideal here, so what is tested is the detection and reconfiguration alone; the
-realistic preset's numbers are in README "Sensors and faults" (its servos break the paper's laws).
+realistic preset's numbers are in docs/sensors.md (its servos break the paper's laws).
 """
 
 import math
@@ -9,14 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from xauv_mj.experiments import runner
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.simulate import simulate
 
 _DEG = math.pi / 180.0
 
 
 def _run(task, time_limit, **task_kwargs):
-    res = runner.run(task, "proposed", "mujoco", seed=0, time_limit=time_limit, task_kwargs=task_kwargs)
-    return res.log
+    sensors = task_kwargs.pop("sensors", None)
+    return simulate(Episode(task, "mujoco", "proposed", 0, time_limit, sensors, task_kwargs)).log
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ the mean measured angle over the persistence window; while the fin still moves (
 way to the hard-over) the estimate follows it, and every change larger than ``update_step`` is
 handed to the allocator again.
 
-Why these defaults (measured, README "Faults and sensors"): the realistic encoder's noise
+Why these defaults (measured, docs/sensors.md): the realistic encoder's noise
 (0.05 deg) and resolution (0.09 deg) and the servo's lag behind the slew-limited command (below
 1 deg at 30 deg/s) stay far below 1.5 deg; a command step on a plant without slew limit (the
 ideal preset) leaves a residual for at most a few control steps, well inside 0.3 s.

@@ -1,10 +1,9 @@
-"""The noise-robust variant of the proposed controller: a documented option, never the default.
+"""The noise-robust variant of the proposed controller: the policy ``robust``, ``auto``'s where the sensors are not exact.
 
 Under the realistic sensors and fin servos (xauv_mj/sensors/presets.py) the paper's laws break:
 the difference quotients alpha', u_d', q_d' of eqs. (14)-(15) turn held, noisy samples into
 spikes, and the high-gain pitch law (mu_q = sigma_q = 10 of Section 4.1) asks for fin motions a
-30 deg/s servo cannot follow, so the pitch loop falls into a limit cycle (README "Sensors and
-faults" gives the numbers). Measured there: the command's rate is 140-300 deg/s RMS against the
+30 deg/s servo cannot follow, so the pitch loop falls into a limit cycle (docs/sensors.md gives the numbers). Measured there: the command's rate is 140-300 deg/s RMS against the
 servo's 30, the fins sit at the rate limit half the time, and theta swings 12-18 deg at 0.1 Hz;
 eq. (13)'s term z_e f of the printed eq. (14), f = sin(v_e)/(v_e - v_LOS), has a pole that noise
 and the oscillation cross (f: 6.8 RMS, q_d: 3.1 rad/s RMS). The variant
@@ -16,22 +15,21 @@ and the oscillation cross (f: 6.8 RMS, q_d: 3.1 rad/s RMS). The variant
 - lowers the pitch law's reaching gains mu_q = sigma_q to 0.3 and the heading gain k3 to 0.5;
 - lowers the ESO gain k1 of eqs. (10)-(11) to 1.25: the ESO's output u_hat = p_u + k1 x_e carries
   k1 times the position estimates' noise into alpha and q_d, and with 1.75 the noise keeps the
-  fins at the servo's rate limit 16-29 % of the time, which costs depth (README);
+  fins at the servo's rate limit 16-29 % of the time, which costs depth (docs/sensors.md);
 - on the 6-DOF plant, lowers the lateral hold's roll damping ratio zeta_phi to 0.3 (its design:
   0.7): the roll-rate term k_p p, the fastest loop (4.9 rad/s), turns the gyro's noise into fin
-  motion that kept the fins at the rate limit 56 % of the time (README);
+  motion that kept the fins at the rate limit 56 % of the time (docs/sensors.md);
 
-values picked by a sweep on the planar MuJoCo plant with the realistic preset (README): each
+values picked by a sweep on the planar MuJoCo plant with the realistic preset (docs/sensors.md): each
 alone leaves the limit cycle, together they remove it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 
-from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions, make_controller
+from xauv_mj.control.paper.controllers import ControlOptions
 from xauv_mj.control.paper.gains import KinematicGains, ProposedGains
 from xauv_mj.control.six_dof.lateral import LateralGains, design_gains
 
@@ -68,27 +66,3 @@ def noise_robust_options(
 def noise_robust_lateral_gains() -> LateralGains:
     """The 6-DOF hold's gains of :func:`xauv_mj.control.six_dof.lateral.design_gains` with less roll damping."""
     return LateralGains(**design_gains(zeta_phi=ROLL_DAMPING))
-
-
-def noise_robust_policy_kwargs() -> dict:
-    """Keywords of :class:`xauv_mj.control.policy.ControllerPolicy` for the variant (proposed only);
-    the lateral gains act on free (6-DOF) tasks only."""
-    return {
-        "controller_factory": functools.partial(make_controller, gains=noise_robust_gains()),
-        "options": noise_robust_options(),
-        "lateral_gains": noise_robust_lateral_gains(),
-    }
-
-
-NAME = "robust"  # the variant where controllers are chosen by name (Monte Carlo, reports, benchmarks)
-POLICY_NAMES = (*CONTROLLERS, NAME)  # every name :func:`policy_arguments` takes
-
-
-def policy_arguments(name: str) -> tuple[str, dict]:
-    """(controller, ControllerPolicy keywords) of ``name``: a registered controller as it is, or
-    :data:`NAME` for this variant of the proposed one; ValueError naming any other."""
-    if name == NAME:
-        return "proposed", noise_robust_policy_kwargs()
-    if name in CONTROLLERS:
-        return name, {}
-    raise ValueError(f"unknown controller {name!r}; expected one of {list(POLICY_NAMES)}")

@@ -1,7 +1,7 @@
 """One task, one controller, several plants: the runs, their statistics side by side, the largest gap, the figures.
 
-``xauv compare TASK [--plants mujoco,paper,mujoco-6dof] [--controller] [--video] [--out DIR]``
-runs the task on each plant with :func:`xauv_mj.experiments.runner.run`, prints the steady-state
+``xauv compare TASK [--plants mujoco,paper,mujoco-6dof] [--policy] [--video] [--out DIR]``
+runs the task's episode on each plant through the executor, prints the steady-state
 statistics of each plant in one table and the largest distance between two plants' vehicles with
 its time, and draws the plant overlay (error, pitch, thrust, 6-DOF lateral motion) and the paths.
 With ``--video`` every plant is shown in one MP4 (:mod:`xauv_mj.experiments.ghosts`).
@@ -19,35 +19,32 @@ from pathlib import Path
 
 import numpy as np
 
-from xauv_mj import tasks
-from xauv_mj.control.paper.controllers import CONTROLLERS
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import ghosts, runner
-from xauv_mj.experiments.files import check_folder_name, ensure_writable_dir
+from xauv_mj.experiments import arguments, executor, ghosts
+from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.logs import EpisodeLog
 from xauv_mj.experiments.render import VideoOptions
-from xauv_mj.tasks.scenarios import STEADY_STATE_START, check_time_limit
+from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 DEFAULT_PLANTS = ("mujoco", "paper", "mujoco-6dof")
 DEFAULT_OUT = "renders/compare"
 
 
-def check_plants(task: str, plants: Sequence[str]) -> tuple[str, ...]:
-    """``plants`` as a tuple; ValueError naming an unknown or repeated plant, fewer than two, or a
-    plant whose suite does not offer ``task``."""
-    plants = tuple(plants)
-    for p in plants:
-        tasks.check_plant(p)
+def check_episodes(episodes: Sequence[Episode]) -> tuple[Episode, ...]:
+    """``episodes`` as a tuple; ValueError unless they are at least two, on different plants, and
+    the same episode otherwise (task, policy, seed, duration, options)."""
+    episodes = tuple(episodes)
+    if len(episodes) < 2:
+        raise ValueError(f"a comparison needs at least two plants, got {[e.plant for e in episodes]}")
+    plants = [e.plant for e in episodes]
     repeated = sorted({p for p in plants if plants.count(p) > 1})
     if repeated:
-        raise ValueError(f"plant(s) {repeated} listed more than once in {list(plants)}")
-    if len(plants) < 2:
-        raise ValueError(f"a comparison needs at least two plants, got {list(plants)}")
-    for p in plants:
-        suite = tasks.plant_module(p).SUITE
-        if task not in suite:
-            raise ValueError(f"task {task!r} is not offered by plant {p!r}; it offers {list(suite)}")
-    return plants
+        raise ValueError(f"plant(s) {repeated} listed more than once in {plants}")
+    first = episodes[0]
+    for e in episodes[1:]:
+        if e.replace(plant=first.plant) != first:
+            raise ValueError(f"the compared episodes must differ only in their plant: {first!r} and {e!r}")
+    return episodes
 
 
 def parse_plants(text: str) -> tuple[str, ...]:
@@ -83,15 +80,16 @@ def largest_gap(logs: Mapping[str, Mapping[str, np.ndarray]]) -> Gap:
     return best
 
 
-def statistics_table(results: Mapping[str, runner.EpisodeResult]) -> str:
-    """The plants' steady-state AVE, MAX, STDEV and final error (cm) side by side, one column per plant."""
-    plants = list(results)
+def statistics_table(logs: Mapping[str, EpisodeLog]) -> str:
+    """The plants' steady-state AVE, MAX, STDEV (3-D on the 6-DOF plant), lateral AVE and final
+    error (cm) side by side, one column per plant, and each run's wall time."""
+    plants = list(logs)
+    stats = {p: log.statistics() for p, log in logs.items()}
     rows = [
-        ("AVE cm", [100.0 * r.statistics["AVE"] for r in results.values()]),
-        ("MAX cm", [100.0 * r.statistics["MAX"] for r in results.values()]),
-        ("STDEV cm", [100.0 * r.statistics["STDEV"] for r in results.values()]),
-        ("final cm", [100.0 * float(r.log["error"][-1]) for r in results.values()]),
-        ("wall s", [r.wall_time for r in results.values()]),
+        *((f"{k} cm", [100.0 * stats[p].get(k, 0.0) for p in plants]) for k in ("AVE", "MAX", "STDEV")),
+        ("lateral cm", [100.0 * stats[p].get("AVE_y", 0.0) for p in plants]),
+        ("final cm", [100.0 * float(logs[p]["error"][-1]) for p in plants]),
+        ("wall s", [logs[p].meta.get("wall_time", math.nan) for p in plants]),
     ]
     width = max(12, *(len(p) + 2 for p in plants))
     out = io.StringIO()
@@ -106,76 +104,57 @@ def statistics_table(results: Mapping[str, runner.EpisodeResult]) -> str:
 class Comparison:
     """What :func:`compare` ran and wrote."""
 
-    results: dict[str, runner.EpisodeResult]
+    logs: dict[str, EpisodeLog]
     gap: Gap
     files: list[str]
     diverged: dict[str, str] = dataclasses.field(default_factory=dict)  # plant -> what ended it early
-
-    @property
-    def logs(self) -> dict[str, runner.EpisodeLog]:
-        return {p: r.log for p, r in self.results.items()}
+    flown: dict[str, str] = dataclasses.field(default_factory=dict)  # plant -> the policy that flew
 
 
 def compare(
-    task: str,
-    plants: Sequence[str] = DEFAULT_PLANTS,
-    controller: str = "proposed",
+    episodes: Sequence[Episode],
     *,
     out_dir: str | os.PathLike = DEFAULT_OUT,
-    seed: int = 0,
-    time_limit: float | None = None,
     video: VideoOptions | bool | None = None,
     progress: bool = False,
 ) -> Comparison:
-    """Run ``task`` with ``controller`` on every plant of ``plants``; save logs, figures and (with
-    ``video``) the comparison MP4 in ``out_dir``. Bad input raises ValueError naming it."""
-    plants = check_plants(task, plants)
-    if controller not in CONTROLLERS:
-        raise ValueError(f"unknown controller {controller!r}; expected one of {list(CONTROLLERS)}")
+    """Run ``episodes`` (one task on several plants, :func:`check_episodes`); save logs, figures
+    and (with ``video``) the comparison MP4 in ``out_dir``. Bad input raises ValueError naming it."""
+    episodes = check_episodes(episodes)
     options = video if isinstance(video, VideoOptions) else (VideoOptions(camera="follow") if video else None)
     if options is not None and options.camera not in ghosts.CAMERAS:
         raise ValueError(
             f"unknown comparison camera {options.camera!r}; expected one of {list(ghosts.CAMERAS)}"
         )
-    out = ensure_writable_dir(out_dir)
-    results, diverged = {}, {}
-    for p in plants:
-        results[p], error = _run_plant(task, controller, p, seed, time_limit, out, progress)
+    store = executor.Store(Path(out_dir))
+    logs, diverged, files = {}, {}, []
+    for e in episodes:
+        logs[e.plant], error = _run_plant(e, store, progress)
+        files.append(str(store.partial_path(e) if error else store.path(e)))
         if error:
-            diverged[p] = error
-    logs = {p: r.log for p, r in results.items()}
-    stem = "compare_" + runner.run_name(task, controller, "+".join(plants), seed=seed, time_limit=time_limit)
-    files = [r.files["log"] for r in results.values()]
-    files += _figures(logs, out, stem, f"{task}, {controller} controller")
+            diverged[e.plant] = error
+    first = episodes[0]
+    stem = "compare_" + first.name[: -len(first.plant)] + "+".join(logs)
+    title = f"{first.task}, {first.policy} policy"
+    files += _figures(logs, store.folder, stem, title)
     if options is not None:
-        title = f"{task}, {controller}"
-        files.append(str(ghosts.render_comparison(logs, out / f"{stem}.mp4", options, title=title)))
-    return Comparison(results, largest_gap(logs), files, diverged)
+        files.append(str(ghosts.render_comparison(logs, store.folder / f"{stem}.mp4", options, title=title)))
+    flown = {p: log.meta["flown"]["policy"] for p, log in logs.items()}
+    return Comparison(logs, largest_gap(logs), files, diverged, flown)
 
 
-def _run_plant(task, controller, plant, seed, time_limit, out, progress) -> tuple[runner.EpisodeResult, str]:
-    """One plant's run, and '' or the divergence that ended it early: then its log is the rows it
-    had (the runner's ``.partial.npz``), so the other plants are compared with it up to that time."""
-    partial: list[Path] = []
+def _run_plant(episode: Episode, store, progress: bool) -> tuple[EpisodeLog, str]:
+    """One plant's log, and '' or the divergence that ended it early: then its log is the rows it
+    had (the executor's ``.partial.npz``), so the other plants are compared with it up to that time."""
     try:
-        res = runner.run(
-            task,
-            controller,
-            plant,
-            seed=seed,
-            time_limit=time_limit,
-            out_dir=out,
-            progress=progress,
-            on_partial=partial.append,
-        )
-        return res, ""
+        (result,) = executor.execute([episode], store=store, resume=False, progress=progress)
+        return result.value, ""
     except DivergenceError as e:
-        if not partial:
+        path = store.partial_path(episode)
+        if not path.exists():
             raise
-        log = EpisodeLog.load(partial[0])
-        t_end = float(log["t"][-1])
-        res = runner.EpisodeResult(log, log.statistics(), math.nan, math.nan, {"log": str(partial[0])})
-        return res, f"diverged at t = {t_end:.2f} s: {e}"
+        log = EpisodeLog.load(path)
+        return log, f"diverged at t = {float(log['t'][-1]):.2f} s: {e}"
 
 
 def _figures(logs, out, stem: str, title: str) -> list[str]:
@@ -189,10 +168,11 @@ def _figures(logs, out, stem: str, title: str) -> list[str]:
 
 
 def report(comparison: Comparison) -> str:
-    """The text ``xauv compare`` prints: the statistics table and the largest gap."""
+    """The text ``xauv compare`` prints: the statistics table, the policies flown, the largest gap."""
     g = comparison.gap
-    text = statistics_table(comparison.results)
-    if any(not math.isfinite(r.statistics["AVE"]) for r in comparison.results.values()):
+    text = statistics_table(comparison.logs)
+    text += "flown: " + ", ".join(f"{p} {f}" for p, f in comparison.flown.items()) + "\n"
+    if any(not math.isfinite(log.statistics()["AVE"]) for log in comparison.logs.values()):
         text += f"(steady-state statistics need t >= {STEADY_STATE_START:g} s; this run was shorter)\n"
     for plant, why in comparison.diverged.items():
         text += f"{plant} {why}; the comparison runs to there\n"
@@ -205,7 +185,7 @@ def report(comparison: Comparison) -> str:
 
 
 def add_subcommand(subparsers) -> None:
-    """``xauv compare TASK [--plants a,b,...] [--controller] [--video] [--camera] [--out] ...``."""
+    """``xauv compare TASK [--plants a,b,...] [episode options] [--video] [--camera] [--out] ...``."""
     p = subparsers.add_parser(
         "compare", help="one task on several plants: statistics, figures, a ghost video"
     )
@@ -215,40 +195,22 @@ def add_subcommand(subparsers) -> None:
         default=",".join(DEFAULT_PLANTS),
         help=f"comma-separated plants, at least two (default {','.join(DEFAULT_PLANTS)})",
     )
-    p.add_argument("--controller", default="proposed", help=f"{' | '.join(CONTROLLERS)} (default proposed)")
+    arguments.add_episode_arguments(p, plant=False)
     p.add_argument("--video", action="store_true", help="also render one MP4 of every plant")
-    p.add_argument("--camera", default="follow", help="follow (default: keeps every vehicle in view) | side")
-    p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT}/)")
-    p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
-    p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the task's)")
-    p.add_argument("--width", type=int, default=640, help="video width in pixels (default 640)")
-    p.add_argument("--height", type=int, default=480, help="video height in pixels (default 480)")
-    p.add_argument("--fps", type=float, default=30.0, help="video frames per second (default 30)")
-    p.add_argument("--speedup", type=float, default=7.5, help="simulated s per video s (default 7.5)")
+    p.add_argument(
+        "--out", type=arguments.folder, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT}/)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    arguments.add_video_arguments(p, camera="follow")
     p.set_defaults(func=_cli)
 
 
 def _cli(args) -> int:
     """Run the comparison of ``args``; a bad value raises ValueError (the CLI's exit code 2)."""
-    check_folder_name(args.out)
-    duration = None if args.duration is None else check_time_limit(args.duration)
-    runner.check_seed(args.seed)
-    video = None
-    if args.video:
-        video = VideoOptions(
-            width=args.width, height=args.height, fps=args.fps, speedup=args.speedup, camera=args.camera
-        )
-    result = compare(
-        args.task,
-        parse_plants(args.plants),
-        args.controller,
-        out_dir=args.out,
-        seed=args.seed,
-        time_limit=duration,
-        video=video,
-        progress=not args.no_progress,
-    )
+    fields = arguments.episode_fields(args)
+    episodes = [Episode(args.task, plant, **fields) for plant in parse_plants(args.plants)]
+    video = arguments.video_options(args) if args.video else None
+    result = compare(episodes, out_dir=args.out, video=video, progress=not args.no_progress)
     print(report(result), end="")
     for f in result.files:
         print(f"wrote {f}")

@@ -17,10 +17,9 @@ import dataclasses
 import math
 from typing import Any
 
-from xauv_mj.control.noise_robust import NAME
 from xauv_mj.sensors.presets import IDEAL, REALISTIC, scaled_noise
 
-CONTROLLER_ORDER = ("proposed", NAME, "smc", "pid")  # NAME: the noise-robust variant
+POLICY_ORDER = ("proposed", "robust", "smc", "pid")  # robust: the noise-robust variant
 # The variant is built for noisy sensors and slow servos: it runs where the sensors are not exact.
 BASELINES = ("proposed", "smc", "pid")
 BREAK_FAILURE_RATE = 0.05  # a controller "breaks" under a condition that fails > 5 % of its episodes
@@ -28,14 +27,15 @@ BREAK_FAILURE_RATE = 0.05  # a controller "breaks" under a condition that fails 
 
 @dataclasses.dataclass(frozen=True)
 class Condition:
-    """One row of the report: ``task`` on ``plant`` with ``options`` (task_kwargs)."""
+    """One row of the report: ``task`` on ``plant`` with ``options`` (the episode's task options,
+    ``sensors`` among them), flown by each of ``policies``."""
 
     name: str
     plant: str
     task: str
     options: tuple[tuple[str, Any], ...] = ()
     note: str = ""
-    controllers: tuple[str, ...] = BASELINES  # the ones it runs, in CONTROLLER_ORDER
+    policies: tuple[str, ...] = BASELINES  # the ones it runs, in POLICY_ORDER
 
     @property
     def folder(self) -> str:
@@ -60,8 +60,8 @@ CONDITIONS: tuple[Condition, ...] = (
         "mujoco",
         "random_start",
         (("sensors", "realistic"),),
-        note="noise, bias, DVL dropouts and the fault detector on (docs/sensors.md)",
-        controllers=CONTROLLER_ORDER,
+        note="noise, gyro bias walk, sample rates, 30 deg/s servos and the fault detector on (docs/sensors.md)",
+        policies=POLICY_ORDER,
     ),
     # Ideal sensors: the jam alone, so that its row and the realistic-sensors row separate the two
     # effects; the fault is unannounced, so the detector must find it in every episode.
@@ -78,7 +78,7 @@ CONDITIONS: tuple[Condition, ...] = (
         "dvl_failure",
         (("fault_time", "random"),),
         note="nominal sinusoid; realistic sensors; 4 dropouts, then the DVL fails for good",
-        controllers=CONTROLLER_ORDER,
+        policies=POLICY_ORDER,
     ),
 )
 
@@ -96,7 +96,7 @@ class Sweep:
 def _noise(factor: float) -> Condition:
     preset = scaled_noise(REALISTIC, factor, servo_rate_limit=math.inf)
     return Condition(
-        f"noise x{factor:g}", "mujoco", "random_start", (("sensors", preset),), controllers=CONTROLLER_ORDER
+        f"noise x{factor:g}", "mujoco", "random_start", (("sensors", preset),), policies=POLICY_ORDER
     )
 
 
@@ -109,7 +109,7 @@ def _servo(rate_deg: float) -> Condition:
         "mujoco",
         "random_start",
         (("sensors", preset),),
-        controllers=CONTROLLER_ORDER,
+        policies=POLICY_ORDER,
     )
 
 

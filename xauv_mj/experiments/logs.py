@@ -44,21 +44,31 @@ FREE_COLUMNS = ("y", "v", "p", "r", "roll", "yaw")
 FIN_COLUMNS = ("fins", "fins_cmd")  # (N, 4) each: measured and commanded angles of fins 1..4, rad
 
 
+def episode_rows(time_limit: float, control_timestep: float) -> int:
+    """Rows of the log of a complete episode: the start and every control step to ``time_limit`` (s)."""
+    return int(math.ceil(time_limit / control_timestep - 1e-6)) + 1
+
+
 def steady_state_statistics(
     log: Mapping[str, np.ndarray], t_start: float = STEADY_STATE_START
 ) -> dict[str, float]:
     """The paper's AVE, MAX and STDEV of the tracking error over t >= t_start (Figs. 6 and 12).
 
     ``AVE``, ``MAX``, ``STDEV`` are the mean, maximum and standard deviation of the position error
-    ``sqrt(e_x^2 + e_z^2)`` (m). ``AVE_x``/``MAX_x`` (and ``_z``) are mean and maximum of
-    ``|x - x_d|`` (``|z - z_d|``), ``STDEV_x``/``STDEV_z`` the standard deviation of the signed
-    error. With no samples in the window every value is NaN and ``samples`` is 0.
+    ``error`` (m: the 3-D distance on the 6-DOF plant, xauv_mj/tasks/base.py ``position_error``).
+    ``AVE_x``/``MAX_x`` (and ``_y``, ``_z``) are mean and maximum of ``|x - x_d|`` (the lateral
+    deviation, ``|z - z_d|``), ``STDEV_x`` (``_y``, ``_z``) the standard deviation of the signed
+    error; ``_y`` only where the log has the lateral deviation (``e_y``, or the 6-DOF log's ``y``).
+    With no samples in the window every value is NaN and ``samples`` is 0.
     """
     t = np.asarray(log["t"])
     sel = t >= t_start - 1e-9  # the window includes the sample at t_start despite rounding of k dt
     n = int(np.count_nonzero(sel))
     out: dict[str, float] = {"t_start": float(t_start), "samples": float(n)}
     series = {"": log["error"], "_x": log["e_x"], "_z": log["e_z"]}
+    lateral = log["e_y"] if "e_y" in log else log.get("y")
+    if lateral is not None:
+        series["_y"] = lateral
     for suffix, signal in series.items():
         e = np.asarray(signal)[sel]
         if n == 0:
@@ -96,10 +106,14 @@ class EpisodeLog(Mapping[str, np.ndarray]):
             t_start = self.meta.get("steady_state_start", STEADY_STATE_START)
         return steady_state_statistics(self, t_start)
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the log as .npz (metadata as JSON under 'meta'); the file is complete when it appears."""
+    def save(self, path: str | os.PathLike, compress: bool = True) -> Path:
+        """Write the log as .npz (metadata as JSON under 'meta'); the file is complete when it appears.
+
+        ``compress=False`` for a cache that the main process writes while workers run: floats
+        barely compress, and the main process's time is the workers' wait (docs/benchmarks.md)."""
         buf = io.BytesIO()
-        np.savez_compressed(buf, meta=np.array(json.dumps(self.meta, default=_json_default)), **self.data)
+        save = np.savez_compressed if compress else np.savez
+        save(buf, meta=np.array(json.dumps(self.meta, default=_json_default)), **self.data)
         return atomic_write_bytes(path, buf.getvalue())
 
     @classmethod

@@ -1,4 +1,4 @@
-"""Monte Carlo figures: the AVE error's CDF per controller, and the error against the largest perturbation."""
+"""Monte Carlo figures: the AVE error's CDF per policy, and the error against the largest perturbation."""
 
 from __future__ import annotations
 
@@ -19,8 +19,8 @@ from xauv_mj.experiments.mc_summary import failed, group_key
 def _groups(rows: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
     out: dict[str, list[Mapping[str, Any]]] = {}
     for r in rows:
-        plant, task, controller = group_key(r)
-        out.setdefault(f"{controller} ({plant}, {task})", []).append(r)
+        plant, task, policy = group_key(r)
+        out.setdefault(f"{policy} ({plant}, {task})", []).append(r)
     return out
 
 

@@ -24,7 +24,8 @@ FAILURE_MAX_ERROR = HullGeometry().length  # m
 TABLE_COLUMNS = (
     "plant",
     "task",
-    "controller",
+    "policy",
+    "flown",
     "seed",
     "status",
     "failed",
@@ -36,7 +37,7 @@ TABLE_COLUMNS = (
     "detection_delays",
     "false_alarms",
     "wall_time",
-    "task_kwargs",
+    "options",
     "message",
 )
 QUANTILES = (("median", 50.0), ("p95", 95.0), ("p99", 99.0))
@@ -51,7 +52,8 @@ def failed(row: Mapping[str, Any]) -> bool:
 
 
 def group_key(row: Mapping[str, Any]) -> tuple[str, str, str]:
-    return row["plant"], row["task"], row["controller"]
+    """(plant, task, policy) of a row: the episodes a summary row pools."""
+    return row["plant"], row["task"], row["policy"]
 
 
 def _quantiles(values: Sequence[float]) -> dict[str, float]:
@@ -80,15 +82,15 @@ def detection_summary(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, 
 
 
 def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """One summary row per (plant, task, controller), in the order the groups first appear."""
+    """One summary row per (plant, task, policy), in the order the groups first appear."""
     groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
     for row in rows:
         groups.setdefault(group_key(row), []).append(row)
     out = []
-    for (plant, task, controller), members in groups.items():
+    for (plant, task, policy), members in groups.items():
         good = [r for r in members if not failed(r)]
         bad = [r for r in members if failed(r)]
-        entry: dict[str, Any] = dict(plant=plant, task=task, controller=controller, episodes=len(members))
+        entry: dict[str, Any] = dict(plant=plant, task=task, policy=policy, episodes=len(members))
         entry["failures"] = len(bad)
         entry["failure_rate"] = len(bad) / len(members)
         entry["failed_seeds"] = sorted(r["seed"] for r in bad)
@@ -127,7 +129,7 @@ def summary_markdown(summary: Sequence[Mapping[str, Any]]) -> str:
         f"Failure: diverged, raised, or steady-state MAX error > {FAILURE_MAX_ERROR:.2f} m (one hull length).",
         "AVE and MAX quantiles (cm) over the episodes that did not fail.",
         "",
-        "| plant | task | controller | episodes | failure rate | AVE median | AVE p95 | AVE p99 "
+        "| plant | task | policy | episodes | failure rate | AVE median | AVE p95 | AVE p99 "
         "| MAX median | MAX p95 | MAX p99 | failed seeds |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -136,13 +138,13 @@ def summary_markdown(summary: Sequence[Mapping[str, Any]]) -> str:
             " ..." if len(s["failed_seeds"]) > 10 else ""
         )
         lines.append(
-            f"| {s['plant']} | {s['task']} | {s['controller']} | {s['episodes']} | {100 * s['failure_rate']:.1f} % | "
+            f"| {s['plant']} | {s['task']} | {s['policy']} | {s['episodes']} | {100 * s['failure_rate']:.1f} % | "
             + " | ".join(_cm(s[f"{m}_{q}"]) for m in ("AVE", "MAX") for q, _ in QUANTILES)
             + f" | {seeds or '-'} |"
         )
     for s in summary:
         for kind, d in s["detection_delays"].items():
-            lines.append(f"\nDetection of {kind} ({s['controller']}, {s['plant']}): " + delay_text(d))
+            lines.append(f"\nDetection of {kind} ({s['policy']}, {s['plant']}): " + delay_text(d))
     return "\n".join(lines) + "\n"
 
 

@@ -21,29 +21,34 @@ from typing import Any
 
 import numpy as np
 
-from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import mc_summary, montecarlo, runner
+from xauv_mj.experiments import arguments, executor, mc_summary, montecarlo
 from xauv_mj.experiments.conditions import (
     BREAK_FAILURE_RATE,
     CONDITIONS,
-    CONTROLLER_ORDER,
+    POLICY_ORDER,
     SWEEP_CONDITIONS,
     SWEEPS,
     Condition,
     Sweep,
 )
+from xauv_mj.experiments.episode import Episode, from_dict
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
+from xauv_mj.experiments.measures import SUMMARY, Measure
 from xauv_mj.vehicle.fin_stall import FinStall
 
+DEFAULT_OUT = "renders/conditions"
 
-def _plan(c: Condition, n: int, duration: float | None, controllers: Sequence[str] | None) -> list:
+
+def _plan(c: Condition, n: int, duration: float | None, policies: Sequence[str] | None) -> list[Episode]:
+    options = dict(c.options)
     return montecarlo.plan(
         c.task,
         n,
         plants=(c.plant,),
-        controllers=c.controllers if controllers is None else controllers,
-        task_kwargs=dict(c.options),
-        time_limit=duration,
+        policies=c.policies if policies is None else policies,
+        options=options,
+        sensors=options.pop("sensors", None),
+        duration=duration,
     )
 
 
@@ -53,13 +58,17 @@ def collect(
     n: int = 100,
     duration: float | None = None,
     conditions: Sequence[Condition] = CONDITIONS,
-    controllers: Sequence[str] | None = None,
+    policies: Sequence[str] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
-    """The rows already in ``out`` for every condition (none run): a report of a partial run."""
+    """The valid rows already in ``out`` for every condition (none run): a report of a partial run."""
     out = Path(out)
-    found = {
-        c.name: montecarlo.load_rows(out / c.folder, _plan(c, n, duration, controllers)) for c in conditions
-    }
+    found = {}
+    for c in conditions:
+        folder = out / c.folder / montecarlo.EPISODE_DIR
+        if folder.is_dir():
+            store = executor.Store(folder, SUMMARY)
+            rows = [store.load(e) for e in _plan(c, n, duration, policies)]
+            found[c.name] = [r for r in rows if r is not None]
     return {name: rows for name, rows in found.items() if rows}
 
 
@@ -69,20 +78,21 @@ def run_conditions(
     n: int = 100,
     jobs: int = 1,
     backend: str = "local",
+    scheduler: str | None = None,
     duration: float | None = None,
     conditions: Sequence[Condition] = CONDITIONS,
-    controllers: Sequence[str] | None = None,
+    policies: Sequence[str] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
-    """The Monte Carlo rows of every condition (resuming what ``out`` already holds); ``controllers``
-    replaces each condition's own (Condition.controllers)."""
+    """The Monte Carlo rows of every condition (resuming what ``out`` already holds); ``policies``
+    replaces each condition's own (Condition.policies)."""
     from xauv_mj.experiments.mc_figures import write_figures
 
     out = ensure_writable_dir(out)
     results = {}
     for c in conditions:
-        episodes = _plan(c, n, duration, controllers)
+        episodes = _plan(c, n, duration, policies)
         start = time.perf_counter()
-        rows = montecarlo.run(episodes, out / c.folder, jobs=jobs, backend=backend)
+        rows = montecarlo.run(episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler)
         mc_summary.write_outputs(out / c.folder, rows)
         write_figures(out / c.folder, rows)
         print(f"{c.name}: {len(rows)} episodes ({time.perf_counter() - start:.0f} s)")
@@ -94,8 +104,8 @@ def _cm(v: float) -> str:
     return "-" if v is None or not math.isfinite(v) else f"{100 * v:.2f}"
 
 
-def _by_controller(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    return {s["controller"]: s for s in mc_summary.summarize(rows)}
+def _by_policy(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    return {s["policy"]: s for s in mc_summary.summarize(rows)}
 
 
 def report_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditions=CONDITIONS) -> str:
@@ -108,15 +118,15 @@ def report_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditio
         "Ratio: the baseline's median AVE over the proposed controller's (> 1: the proposed controller",
         "tracks better).",
         "",
-        "| condition | plant | controller | episodes | failure rate | AVE median | AVE p95 | MAX median | MAX p95 | ratio |",
+        "| condition | plant | policy | episodes | failure rate | AVE median | AVE p95 | MAX median | MAX p95 | ratio |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in conditions:
         if c.name not in results:
             continue
-        summary = _by_controller(results[c.name])
+        summary = _by_policy(results[c.name])
         ref = summary.get("proposed", {}).get("AVE_median", math.nan)
-        for name in CONTROLLER_ORDER:
+        for name in POLICY_ORDER:
             s = summary.get(name)
             if s is None:
                 continue
@@ -127,7 +137,7 @@ def report_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditio
                 f"| {'-' if not math.isfinite(ratio) else f'{ratio:.2f}'} |"
             )
     lines += ["", "## What breaks first", ""]
-    for name in CONTROLLER_ORDER:
+    for name in POLICY_ORDER:
         lines.append(f"- {name}: {_first_break(results, conditions, name)}")
     return "\n".join(lines) + "\n" + detection_markdown(results, conditions)
 
@@ -136,7 +146,7 @@ def detection_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], condi
     """The fin fault detector per fault condition and controller: counts, delay quantiles, false alarms."""
     lines = []
     for c in conditions:
-        for name, s in _by_controller(results.get(c.name, ())).items():
+        for name, s in _by_policy(results.get(c.name, ())).items():
             for kind, d in s["detection_delays"].items():
                 lines.append(
                     f"- {c.name}, {name}: {kind}: {mc_summary.delay_text(d)}; episodes with a false "
@@ -176,10 +186,10 @@ def failed_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditio
     """
     lines = []
     for c in conditions:
-        for name, s in _by_controller(results.get(c.name, ())).items():
+        for name, s in _by_policy(results.get(c.name, ())).items():
             if s["failure_rate"] <= BREAK_FAILURE_RATE:
                 continue
-            done = [r for r in results[c.name] if r["controller"] == name and r["status"] == "ok"]
+            done = [r for r in results[c.name] if r["policy"] == name and r["status"] == "ok"]
             ave = float(np.median([r["AVE"] for r in done])) if done else math.nan
             top = float(np.median([r["MAX"] for r in done])) if done else math.nan
             lines.append(
@@ -198,13 +208,7 @@ def failed_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditio
 
 def net_buoyancy(row: Mapping[str, Any]) -> float:
     """B - W (N) of the plant the episode of ``row`` drew: its environment reset again, no step run."""
-    env = runner.make_environment(
-        row["task"],
-        row["plant"],
-        seed=row["seed"],
-        time_limit=row["time_limit"],
-        task_kwargs=row["task_kwargs"],
-    )
+    env = from_dict(row["episode"]).environment()
     env.reset()
     draw = env.task.perturbation
     p = env.task.params if draw is None else draw.vehicle(env.task.params)
@@ -221,8 +225,8 @@ def buoyancy_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], condit
     for c in conditions:
         if not dict(c.options).get("uncertainty") or c.name not in results:
             continue
-        for name in CONTROLLER_ORDER:
-            rows = [r for r in results[c.name] if r["controller"] == name]
+        for name in POLICY_ORDER:
+            rows = [r for r in results[c.name] if r["policy"] == name]
             if not rows:
                 continue
             nets = [(net_buoyancy(r), mc_summary.failed(r)) for r in rows]
@@ -238,7 +242,7 @@ def buoyancy_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], condit
 def _first_break(results, conditions, controller: str) -> str:
     """The first condition (in table order) where ``controller`` fails more than BREAK_FAILURE_RATE."""
     for c in conditions:
-        s = _by_controller(results.get(c.name, ())).get(controller)
+        s = _by_policy(results.get(c.name, ())).get(controller)
         if s is not None and s["failure_rate"] > BREAK_FAILURE_RATE:
             return (
                 f"{c.name} ({100 * s['failure_rate']:.0f} % of {s['episodes']} episodes fail; "
@@ -251,7 +255,7 @@ def breaking_level(sweep: Sweep, results: Mapping[str, Sequence[Mapping[str, Any
     """The first level of ``sweep`` at which ``controller`` fails more than BREAK_FAILURE_RATE of
     its episodes (None: no level run breaks it), and that failure rate."""
     for level, c in zip(sweep.levels, sweep.conditions):
-        s = _by_controller(results.get(c.name, ())).get(controller)
+        s = _by_policy(results.get(c.name, ())).get(controller)
         if s is not None and s["failure_rate"] > BREAK_FAILURE_RATE:
             return level, s["failure_rate"]
     return None, 0.0
@@ -275,15 +279,15 @@ def sweeps_markdown(
     for sweep in sweeps:
         present = [
             n
-            for n in CONTROLLER_ORDER
-            if any(r["controller"] == n for c in sweep.conditions for r in results.get(c.name, ()))
+            for n in POLICY_ORDER
+            if any(r["policy"] == n for c in sweep.conditions for r in results.get(c.name, ()))
         ]
         if not present:
             continue
         lines += ["", f"### {sweep.name}", "", f"| {sweep.unit} | " + " | ".join(present) + " |"]
         lines.append("|---" * (len(present) + 1) + "|")
         for level, c in zip(sweep.levels, sweep.conditions):
-            summary = _by_controller(results.get(c.name, ()))
+            summary = _by_policy(results.get(c.name, ()))
             cells = [_cell(summary.get(n)) for n in present]
             lines.append(f"| {level:g} | " + " | ".join(cells) + " |")
         lines.append("")
@@ -299,31 +303,59 @@ def sweeps_markdown(
 
 
 STALL_TASKS = ("nominal", "case2", "case3", "case7", "case8")  # the paper's runs that push the fins hardest
+STALL_DIR = "stall"
 
 
-def stall_study(
-    controller: str = "proposed", plant: str = "mujoco", duration: float | None = None
-) -> list[dict[str, Any]]:
-    """The paper's scenarios with eq. (4)'s linear lift and with stalled fins: one row each.
+def stall_numbers(outcome) -> dict[str, Any]:
+    """One stall-study episode: its steady-state AVE and MAX (NaN if it diverged, with the reason),
+    the largest commanded fin angle (deg) and the share of control steps with a measured fin angle
+    beyond the stall angle."""
+    if outcome.status != "ok":
+        return {"AVE": math.nan, "MAX": math.nan, "note": outcome.message.splitlines()[0]}
+    log = outcome.log
+    stats = log.statistics()
+    return {
+        "AVE": stats["AVE"],
+        "MAX": stats["MAX"],
+        "max_command_deg": float(np.degrees(np.nanmax(np.abs(log["fins_cmd"])))),
+        "beyond_stall": float(np.mean(np.any(np.abs(log["fins"]) > FinStall().stall_angle, axis=1))),
+    }
 
-    Each row has the steady-state AVE and MAX of both (NaN if diverged), the largest commanded fin
-    angle and the share of control steps with a measured fin angle beyond the stall angle.
-    """
-    stall_angle = FinStall().stall_angle
+
+def _check_stall(value: Any) -> None:
+    if not isinstance(value, dict) or not all(isinstance(value.get(k), (int, float)) for k in ("AVE", "MAX")):
+        raise ValueError(f"not a stall-study result: {value!r:.200}")
+
+
+STALL = Measure("stall", stall_numbers, _check_stall, record="log")
+
+
+def stall_episodes(policy: str = "proposed", plant: str = "mujoco") -> list[Episode]:
+    """The paper's scenarios that push the fins hardest, with eq. (4)'s linear lift and with
+    stalled fins, over the paper's 150 s."""
+    return [
+        Episode(task, plant, policy, options=options)
+        for task in STALL_TASKS
+        for options in ({}, {"fin_stall": True})
+    ]
+
+
+def stall_study(out: str | Path, *, jobs: int = 1, run: bool = True) -> list[dict[str, Any]]:
+    """One row per task of :data:`STALL_TASKS`: the linear and the stalled episode's numbers
+    (``linear_AVE``, ``stall_AVE``, ...), stored in ``out``/stall; ``run`` False: only those stored."""
+    episodes = stall_episodes()
+    store = executor.Store(Path(out) / STALL_DIR, STALL)
+    if run:
+        values = [r.value for r in executor.execute(episodes, measure=STALL, store=store, jobs=jobs)]
+    else:
+        values = [store.load(e) for e in episodes]
     rows = []
-    for task in STALL_TASKS:
-        row: dict[str, Any] = dict(task=task, controller=controller, plant=plant)
-        for label, options in (("linear", {}), ("stall", {"fin_stall": True})):
-            try:
-                result = runner.run(task, controller, plant, time_limit=duration, task_kwargs=options)
-            except DivergenceError as e:
-                row.update({f"{label}_AVE": math.nan, f"{label}_MAX": math.nan, f"{label}_note": str(e)})
-                continue
-            log = result.log
-            row[f"{label}_AVE"] = result.statistics["AVE"]
-            row[f"{label}_MAX"] = result.statistics["MAX"]
-            row[f"{label}_max_command_deg"] = float(np.degrees(np.nanmax(np.abs(log["fins_cmd"]))))
-            row[f"{label}_beyond_stall"] = float(np.mean(np.any(np.abs(log["fins"]) > stall_angle, axis=1)))
+    for k, task in enumerate(STALL_TASKS):
+        row: dict[str, Any] = dict(task=task, policy=episodes[2 * k].policy, plant=episodes[2 * k].plant)
+        for label, value in zip(("linear", "stall"), values[2 * k : 2 * k + 2]):
+            row.update(
+                {f"{label}_{key}": v for key, v in (value or {"AVE": math.nan, "MAX": math.nan}).items()}
+            )
         rows.append(row)
     return rows
 
@@ -351,17 +383,27 @@ def stall_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
 def add_subcommand(subparsers) -> None:
     """``xauv conditions [--n N] [--n-sweep M] [--jobs J] [--out DIR] [--duration S] [--backend]``."""
     p = subparsers.add_parser("conditions", help="the real-conditions report: Monte Carlo per condition")
-    p.add_argument("--n", type=int, default=100, help="episodes per condition and controller (default 100)")
+    p.add_argument("--n", type=int, default=100, help="episodes per condition and policy (default 100)")
     p.add_argument(
         "--n-sweep",
         type=int,
         default=10,
-        help="episodes per sweep level and controller (default 10; 0: no sweeps)",
+        help="episodes per sweep level and policy (default 10; 0: no sweeps)",
     )
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
-    p.add_argument("--out", default="real_conditions", help="result folder (rerun to resume)")
-    p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the task's 150)")
-    p.add_argument("--backend", default="local", help="local | dask")
+    p.add_argument(
+        "--out",
+        type=arguments.folder,
+        default=DEFAULT_OUT,
+        help=f"result folder (default {DEFAULT_OUT}; rerun to resume)",
+    )
+    p.add_argument(
+        "--duration",
+        type=arguments.duration,
+        default=None,
+        help="simulated seconds of the Monte Carlo episodes (default: the task's 150; the stall study is the paper's 150 s)",
+    )
+    arguments.add_backend_arguments(p)
     p.add_argument(
         "--report-only", action="store_true", help="report the episodes already in --out, run none"
     )
@@ -373,20 +415,34 @@ def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[di
     if args.report_only:
         return collect(args.out, n=n, duration=args.duration, conditions=conditions)
     return run_conditions(
-        args.out, n=n, jobs=args.jobs, backend=args.backend, duration=args.duration, conditions=conditions
+        args.out,
+        n=n,
+        jobs=args.jobs,
+        backend=args.backend,
+        scheduler=args.scheduler,
+        duration=args.duration,
+        conditions=conditions,
     )
 
 
 def _cli(args) -> int:
     montecarlo.check_count(args.n)
     if args.n_sweep != 0:
-        montecarlo.check_count(args.n_sweep)
+        montecarlo.check_count(args.n_sweep, "--n-sweep")
+    executor.check_jobs(args.jobs)
+    executor.check_backend(args.backend, args.scheduler)
+    out = ensure_writable_dir(args.out) if not args.report_only else Path(args.out)
+    if args.report_only and not out.is_dir():
+        raise ValueError(
+            f"--report-only needs the results of an earlier run in --out, and {str(out)!r} is not a folder"
+        )
     results = _results(args, CONDITIONS, args.n)
     parts = [report_markdown(results), failed_markdown(results), buoyancy_markdown(results)]
     if args.n_sweep:
         parts.append(sweeps_markdown({**results, **_results(args, SWEEP_CONDITIONS, args.n_sweep)}))
-    text = "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall_study())
-    path = atomic_write_text(Path(args.out) / "REPORT.md", text)
+    stall = stall_study(out, jobs=args.jobs, run=not args.report_only)
+    text = "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall)
+    path = atomic_write_text(out / "REPORT.md", text)
     print(text)
     print(f"wrote {path}")
     return 0

@@ -24,7 +24,7 @@ from xauv_mj.tasks import mujoco as mujoco_plant
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.params import FinGeometry
 
-_ROW_T, _ROW_ERROR = BASE_COLUMNS.index("t"), BASE_COLUMNS.index("error")  # runner rows passed to on_step
+_ROW_T, _ROW_ERROR = BASE_COLUMNS.index("t"), BASE_COLUMNS.index("error")  # log rows passed to on_step
 
 _BACKENDS = ("egl", "osmesa", "glfw")
 _HULL_BODY = "hull"
@@ -240,8 +240,11 @@ class SceneRenderer:
             scn.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 0
             scn.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
         frame = np.flipud(self._rgb)
-        if not segmentation:
-            return frame.copy()
+        return self._geom_ids(frame) if segmentation else frame.copy()
+
+    def _geom_ids(self, frame: np.ndarray) -> np.ndarray:
+        """The model geom id of every pixel of a segmentation frame (-1: background or decor)."""
+        scn = self._scene
         seg = frame.astype(np.int64)
         ids = seg[..., 0] + seg[..., 1] * 256 + seg[..., 2] * 65536 - 1  # -1: background
         out = np.full(ids.shape, -1, dtype=np.int64)
@@ -443,7 +446,7 @@ class Puppet:
 
 
 class EpisodeVideo:
-    """Captures frames during a :func:`xauv_mj.experiments.runner.run_episode` and writes them as an MP4.
+    """Captures frames during a :func:`xauv_mj.experiments.simulate.run_episode` and writes them as an MP4.
 
     Frames are taken every ``options.frame_interval`` simulated seconds; each shows the desired path
     (green), the vehicle's trail (orange), the vehicle with its fins, and the time, position error,

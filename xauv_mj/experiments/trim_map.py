@@ -19,16 +19,17 @@ solved.
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import math
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 
-from xauv_mj.control.paper.trajectory import Sinusoid
+from xauv_mj.control.paper.trajectory import Sinusoid, path_speed
+from xauv_mj.control.six_dof.modes import map_trim, path_margin
 from xauv_mj.errors import check_fin_number, check_stuck_fins
+from xauv_mj.experiments.episode import Episode
 from xauv_mj.vehicle.params import VehicleParams
-from xauv_mj.vehicle.trim import Infeasible, Trim, TrimNotConverged, TrimSolver, best_of, check_speed
+from xauv_mj.vehicle.trim import Trim, TrimNotConverged, TrimSolver, check_speed
 
 PAPER_SPEED = 1.0  # m/s, Section 4.2's sinusoid x_d = t
 SPEEDS = (PAPER_SPEED, 0.75, 1.25, 1.5)  # m/s
@@ -36,10 +37,6 @@ SINGLE_ANGLES = tuple(range(-30, 31, 5))  # deg
 PAIR_ANGLES = (-30, -15, 0, 15, 30)  # deg: the coarser grid of the pairs
 PAIRS = tuple(itertools.combinations(range(1, 5), 2))
 _FIN_MAX_DEG = math.degrees(VehicleParams().fin_max)
-# deg of omega t: the path's extremes of angle (0: descending fastest, 180: climbing fastest) and
-# of curvature (90, 270). Over the four misses of the first grid the least margin of twelve
-# phases (every 30 deg) was at 180 deg in each, and these four phases hold it.
-SINUSOID_PHASES = (0.0, 90.0, 180.0, 270.0)
 
 
 def parse_stuck(items: Iterable[str]) -> dict[int, float]:
@@ -70,22 +67,6 @@ def to_radians(stuck_deg: Mapping[int, float]) -> dict[int, float]:
     return check_stuck_fins({k: math.radians(v) for k, v in stuck_deg.items()}, VehicleParams().fin_max)
 
 
-def map_trim(solver: TrimSolver, stuck: Mapping[int, float], speed: float) -> Trim | Infeasible:
-    """The map's trim of ``stuck`` {fin: rad} at ``speed`` (m/s): the upright one where it exists,
-    else the inverted one (:func:`xauv_mj.vehicle.trim.best_of`: where neither, both binding
-    constraints). Upright first, not by margin: every task launches upright, and inverted the
-    vehicle is roll-unstable and needs a launch rolled over (:mod:`xauv_mj.control.six_dof.inverted_flight`);
-    whether a trim exists is the same either way."""
-    upright = solver.solve(stuck, speed)
-    if isinstance(upright, Trim):
-        return upright
-    try:
-        inverted = solver.solve(stuck, speed, branch="inverted")
-    except TrimNotConverged as e:  # said so: the upright verdict stands, the inverted one is open
-        return dataclasses.replace(upright, detail=f"{upright.detail}; inverted: not converged ({e})")
-    return best_of(upright, inverted)
-
-
 def entry(solver: TrimSolver, stuck_deg: Mapping[int, float], speed: float) -> dict:
     """One row of the map: the stuck set, the speed and the trim's numbers or its binding constraint."""
     row = {"stuck": dict(stuck_deg), "speed": speed, "feasible": False}
@@ -111,29 +92,13 @@ def entry(solver: TrimSolver, stuck_deg: Mapping[int, float], speed: float) -> d
     return row
 
 
-def _margin(result) -> float:
-    """Fin margin (deg) of a trim, -excess (deg) of a binding fin limit, NaN for another binding."""
-    if isinstance(result, Trim):
-        return math.degrees(result.fin_margin)
-    return -result.excess if result.binding == "fin limit" else math.nan
-
-
 def sinusoid_entry(
     solver: TrimSolver, stuck_deg: Mapping[int, float], trajectory: Sinusoid, branch: str = "upright"
 ) -> dict:
-    """The trim of ``stuck_deg`` on ``branch`` along ``trajectory`` at :data:`SINUSOID_PHASES`:
-    whether one exists at every phase, the least fin margin (deg, negative: beyond the limit) and
-    its phase (deg)."""
-    stuck = to_radians(stuck_deg)
-    margins = []
-    for phase in SINUSOID_PHASES:
-        point = trajectory.evaluate(math.radians(phase) / trajectory.omega)
-        try:  # the path angle v_d is positive climbing; the solver's is positive descending
-            result = solver.solve(stuck, point.U_d, point.v_d_dot, -point.v_d, branch=branch)
-        except TrimNotConverged:
-            result = None
-        margins.append((math.nan if result is None else _margin(result), phase))
-    worst, phase = min(margins, key=lambda m: (not math.isnan(m[0]), m[0]))
+    """The trim of ``stuck_deg`` on ``branch`` along ``trajectory`` at the phases of
+    :data:`~xauv_mj.control.six_dof.modes.SINUSOID_PHASES`: whether one exists at every phase, the
+    least fin margin (deg, negative: beyond the limit) and its phase (deg)."""
+    worst, phase = path_margin(solver, to_radians(stuck_deg), trajectory, branch)
     return {"sinusoid_feasible": worst >= 0.0, "sinusoid_margin": worst, "sinusoid_phase": phase}
 
 
@@ -174,12 +139,20 @@ def describe(row: Mapping) -> str:
 
 
 def add_subcommand(subparsers) -> None:
-    """``xauv trim [FIN:DEG ...] [--speed U] [--sinusoid]``: the straight-and-level trim of a stuck set."""
+    """``xauv trim [FIN:DEG ...] [--task TASK] [--speed U] [--sinusoid]``: the trim of a stuck set."""
     p = subparsers.add_parser(
         "trim", help="the 6-DOF straight-and-level trim with stuck fins, or the constraint that rules it out"
     )
     p.add_argument("stuck", nargs="*", metavar="FIN:DEG", help="a stuck fin, e.g. 1:10 (fins 1-4, +-30 deg)")
-    p.add_argument("--speed", type=float, default=PAPER_SPEED, help="path speed, m/s (default 1.0)")
+    p.add_argument("--task", default=None, help="instead of FIN:DEG: the stuck fins of a task (e.g. case5)")
+    p.add_argument(
+        "--path-speed",
+        "--speed",
+        dest="speed",
+        type=float,
+        default=None,
+        help="path speed, m/s (default: the task's, 1.0)",
+    )
     p.add_argument(
         "--sinusoid",
         action="store_true",
@@ -188,18 +161,34 @@ def add_subcommand(subparsers) -> None:
     p.set_defaults(func=_cli)
 
 
+def episode_of(stuck_deg: Mapping[int, float], task: str | None, speed: float | None) -> Episode:
+    """The 6-DOF episode whose vehicle ``xauv trim`` trims: ``task``'s, or the task ``stuck`` with
+    ``stuck_deg`` {fin: deg}; flown at ``speed`` (m/s) where given."""
+    if task is not None and stuck_deg:
+        raise ValueError(f"give stuck fins or a task, not both (got {dict(stuck_deg)} and {task!r})")
+    options = {} if speed is None else {"speed": check_speed(speed)}
+    if task is None:
+        task, options = "stuck", {**options, "fins": dict(stuck_deg)}
+    return Episode(task, "mujoco-6dof", options=options)
+
+
 def _cli(args) -> int:
     """Print the trim (exit 0) or the binding constraint (exit 1); with --sinusoid also the verdict
     along the sinusoid, which must hold too for exit 0."""
-    solver, stuck, speed = TrimSolver(), parse_stuck(args.stuck), check_speed(args.speed)
+    episode = episode_of(parse_stuck(args.stuck), args.task, args.speed)
+    task = episode.environment().task
+    stuck = {k: round(math.degrees(v), 9) for k, v in task.scenario.stuck_fin_map.items()}
+    speed = path_speed(task.trajectory)
+    solver = TrimSolver()
     row = entry(solver, stuck, speed)
     print(describe(row), file=sys.stdout)
     if not args.sinusoid:
         return 0 if row["feasible"] else 1
-    path = sinusoid_entry(solver, stuck, Sinusoid(speed=speed), row.get("branch", "upright"))
+    branch = row.get("branch", "upright")
+    path = sinusoid_entry(solver, stuck, Sinusoid(speed=speed), branch)
     verdict = "a trim at every phase" if path["sinusoid_feasible"] else "no trim at some phase"
     print(
-        f"along the sinusoid at {speed:g} m/s ({row.get('branch', 'upright')}): {verdict}; least fin margin {path['sinusoid_margin']:.2f} deg "
+        f"along the sinusoid at {speed:g} m/s ({branch}): {verdict}; least fin margin {path['sinusoid_margin']:.2f} deg "
         f"(negative: beyond the limit) at omega t = {path['sinusoid_phase']:.0f} deg"
     )
     return 0 if row["feasible"] and path["sinusoid_feasible"] else 1

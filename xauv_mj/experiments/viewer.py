@@ -19,9 +19,9 @@ import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 
-from xauv_mj.control.policy import ControllerPolicy
 from xauv_mj.errors import check_positive
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import arguments
+from xauv_mj.experiments.episode import Episode
 from xauv_mj.vehicle import frames
 
 _PATH_RGBA = np.array([0.2, 1.0, 0.3, 1.0], dtype=np.float32)  # the desired path: green, as in videos
@@ -96,23 +96,11 @@ def _aim_camera(cam: mujoco.MjvCamera, model: mujoco.MjModel) -> None:
     cam.elevation = -10.0
 
 
-def view(
-    task: str,
-    plant: str = "mujoco",
-    controller: str = "proposed",
-    *,
-    speed: float = 1.0,
-    duration: float | None = None,
-    seed: int = 0,
-    launch: Callable | None = None,
-    trim_schedule: bool = False,
-) -> ViewSummary:
-    """Run ``task`` with ``controller`` on ``plant`` in MuJoCo's passive viewer until the episode
-    ends or the window is closed; ``speed`` simulated seconds pass per wall-clock second.
-    ``trim_schedule`` is :class:`~xauv_mj.control.policy.ControllerPolicy`'s (6-DOF plant only)."""
+def view(episode: Episode, *, speed: float = 1.0, launch: Callable | None = None) -> ViewSummary:
+    """Run ``episode`` in MuJoCo's passive viewer until it ends or the window is closed; ``speed``
+    simulated seconds pass per wall-clock second."""
     speed = check_speed(speed)
-    env = runner.make_environment(task, plant, seed=seed, time_limit=duration)
-    policy = ControllerPolicy.for_environment(env, controller, trim_schedule=trim_schedule)
+    env, policy = episode.build(scenery=True)
     if launch is None:
         if not has_display():
             raise ViewerUnavailable(
@@ -154,33 +142,18 @@ def view(
 
 
 def add_subcommand(subparsers) -> None:
-    """``xauv view TASK [--plant] [--controller] [--speed] [--duration] [--seed] [--trim-schedule]``."""
+    """``xauv view TASK [episode options] [--speed S]``."""
     p = subparsers.add_parser("view", help="watch a task's closed loop live in MuJoCo's viewer")
     p.add_argument("task", help="task name (see `xauv list`)")
-    p.add_argument("--plant", default="mujoco", help="mujoco | mujoco-6dof | paper (default mujoco)")
-    p.add_argument("--controller", default="proposed", help="proposed | pid | smc (default proposed)")
+    arguments.add_episode_arguments(p)
     p.add_argument("--speed", type=float, default=1.0, help="simulated seconds per second (default 1)")
-    p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the task's)")
-    p.add_argument("--seed", type=int, default=0, help="task random seed (default 0)")
-    p.add_argument(
-        "--trim-schedule",
-        action="store_true",
-        help="mujoco-6dof only: roll and crab references and allocator centre from the trim",
-    )
     p.set_defaults(func=_cli)
 
 
 def _cli(args) -> int:
+    episode = Episode(args.task, **arguments.episode_fields(args))
     try:
-        summary = view(
-            args.task,
-            args.plant,
-            args.controller,
-            speed=args.speed,
-            duration=args.duration,
-            seed=args.seed,
-            trim_schedule=args.trim_schedule,
-        )
+        summary = view(episode, speed=args.speed)
     except ViewerUnavailable as e:
         print(f"xauv: error: {e}", file=sys.stderr)
         return 2

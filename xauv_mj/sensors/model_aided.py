@@ -3,7 +3,7 @@
 The constant-velocity filter of :mod:`xauv_mj.sensors.fusion` models the velocity as a random
 walk. Without the DVL it has only the 1 Hz acoustic fix, so it cannot follow the surge speed
 when the thrust changes, and the controller, fed its lagging x, makes the thrust change more
-(README "Sensors and faults": 0.59 m rms x error in closed loop after the DVL's failure). This
+(docs/sensors.md: 0.59 m rms x error in closed loop after the DVL's failure). This
 filter integrates the vehicle's own surge equation instead, paper eq. (3)'s
 u' = f_u(theta, u, w, q) + eta X_T / m_u (:func:`xauv_mj.vehicle.paper_model.f_u`, the model's one
 definition), with the thrust the vehicle commanded, plus a slowly walking acceleration bias b

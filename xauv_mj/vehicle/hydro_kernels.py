@@ -2,9 +2,9 @@
 
 The physics step calls a kernel's ``apply()`` four times per 0.02 s control step, so the
 equations of :func:`xauv_mj.vehicle.hydrodynamics.generalized_forces` are evaluated here on plain
-floats (numpy's per-call cost of 0.5-1 us dominates arrays of six: docs/stepping.md). Measured:
-3.3 us (planar) and 6.1 us (free) per physics step against 176 and 171 us for the reference form,
-which would add about 690 us to the 92 us control step. Each kernel writes the same qfrc_applied
+floats (numpy's per-call cost dominates arrays of six: docs/stepping.md); the reference form
+would cost several times the whole closed-loop step (benchmarks/bench_physics.py;
+docs/benchmarks.md). Each kernel writes the same qfrc_applied
 as the reference form; tests/vehicle/test_hydro_kernels.py checks it to 1e-12 at random states
 of both variants. :class:`LeapfrogKernel` is the stepping loop, unrolled beside its readable
 form AUVPhysics.reference_step.
@@ -666,9 +666,8 @@ class LeapfrogKernel:
     The same operations, in the same order, as the readable
     :meth:`xauv_mj.vehicle.physics.AUVPhysics.reference_step` (tests/vehicle/test_hydro_kernels.py
     holds their states bit-equal). Byte copies through memoryviews, the arrays and MuJoCo's
-    functions held as locals, and one function instead of three save 5.0-8.5 us per 0.02 s
-    control step in planar closed-loop episodes, 5-9 % of the 92 us control step (3.9 us from a
-    repeated state; the free variant 2.5-4.2 us): docs/stepping.md.
+    functions held as locals, and one function instead of three are worth at least 5 % of the
+    planar closed-loop step (benchmarks/bench_physics.py; docs/stepping.md, docs/benchmarks.md).
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, loads: _Kernel, hold_fins):

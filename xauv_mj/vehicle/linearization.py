@@ -8,7 +8,7 @@ is the paper frame's s = (y, z, phi, theta, psi, u, v, w, p, q, r) (the position
 is left out: no load depends on position), the action a = (thrust, delta_1..delta_4); the fins
 follow their commands at once (``ideal_fins``) and a stuck fin's column is zero. The eigenvalues
 say which modes of the trim are unstable and the PBH test [A - z I, B] whether the inputs reach
-them (README.md, "6-DOF trim map": rolled over, roll, pitch-heave and sway-yaw are unstable).
+them (docs/six_dof.md: rolled over, roll, pitch-heave and sway-yaw are unstable).
 """
 
 from __future__ import annotations

@@ -137,9 +137,8 @@ def build_spec(
 
     ``timestep`` (s) overrides the XML's physics step. ``scenery=False`` builds models/xauv.xml
     alone: the same dynamics without the scene's visual-only geoms, for runs that never render.
-    Those 74 world geoms cost MuJoCo's kinematics 1.9 us in every physics step, about 5 % of a
-    planar closed-loop control step, and their parse and compile 26 ms an episode
-    (benchmarks/bench_physics.py).
+    Those 74 world geoms cost MuJoCo's kinematics in every physics step and their parse and
+    compile in every episode (benchmarks/bench_physics.py; docs/benchmarks.md).
     """
     _check_variant(variant)
     spec = mujoco.MjSpec.from_file(str(scene_path() if scenery else vehicle_path()))
@@ -267,9 +266,9 @@ class AUVPhysics(dm_mujoco.Physics):
     def _bind_read_outs(self) -> None:
         """Named views into data for the read-outs, resolved once.
 
-        A named look-up (physics.named.data.qpos["pitch"]) costs about 1.1 us, its cached view
-        0.05 us; the task reads five of them per control step, which makes 8 % of the 92 us
-        control step of the planar closed loop (benchmarks/bench_tasks.py).
+        A named look-up (physics.named.data.qpos["pitch"]) costs twenty times its cached view,
+        and the task reads five of them per control step: worth more than 5 % of the planar
+        closed-loop step (benchmarks/bench_tasks.py; docs/benchmarks.md).
         """
         named = self.named.data
         self._hull_xpos = named.xpos["hull"]
@@ -380,8 +379,8 @@ class AUVPhysics(dm_mujoco.Physics):
         """Put locked fins at their angles (stuck, or the clipped command) with zero rate; True if
         anything changed."""
         # Element by element on Python floats: this runs in every physics step with a locked fin,
-        # and with np.clip of the four commands it cost 6.3 us instead of 1.3; case 5's closed-loop
-        # control step took 10 % (6-DOF) and 12 % (planar) longer (benchmarks/bench_physics.py --stuck).
+        # where np.clip of the four commands is worth more than 5 % of case 5's closed-loop step
+        # on both MuJoCo plants (benchmarks/bench_physics.py --stuck; docs/benchmarks.md).
         qpos, qvel, ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
         fin_max = self.params.fin_max
         changed = False

@@ -62,7 +62,7 @@ _DEG = math.pi / 180.0
 ROLL_LIMIT = 60.0 * _DEG
 # The two families of trims: the roll each one is centred on. Rolled over, the pitch pattern the
 # positive buoyancy needs flips its sign in the body frame, so a fin stuck trailing-edge positive
-# becomes the trim's own sign (README.md, "6-DOF trim map"); the CG is then above the CB and roll is
+# becomes the trim's own sign (docs/six_dof.md); the CG is then above the CB and roll is
 # hydrostatically unstable (the roll hold must hold it).
 BRANCHES = {"upright": 0.0, "inverted": math.pi}
 PITCH_LIMIT = 30.0 * _DEG  # rad
@@ -146,9 +146,8 @@ class TrimModel:
         :func:`xauv_mj.vehicle.hydrodynamics.generalized_forces` instead of the plant's kernel
         (:class:`xauv_mj.vehicle.hydro_kernels.FreeKernel`, the loads the plant's step applies,
         held equal to the readable form by tests/vehicle/test_hydro_kernels.py). The kernel
-        makes a residual 2.9 times cheaper (202 against 590 us, side by side), and the trim
-        map's solves spend three quarters of their time in residuals (README.md, "Reproduction
-        time").
+        makes a residual several times cheaper, and the trim map's solves spend most of their
+        time in residuals (benchmarks/bench_reproduce.py --map; docs/benchmarks.md).
     """
 
     def __init__(
@@ -270,8 +269,7 @@ class _Equations:
     scipy differences every column of (x, s) and evaluates the value at the point again for each
     Jacobian; the stuck fins' and s's columns are zero (fixed by their bounds; s is not in the
     equations), and the value at the point is the one SLSQP just asked for. That is 7 residuals
-    an iteration for a single stuck fin and 6 for a pair, against 11 (README.md, "Reproduction
-    time"). The step is scipy's for SLSQP: sqrt(eps) absolute, backwards at an upper bound.
+    an iteration for a single stuck fin and 6 for a pair, against 11 (docs/benchmarks.md). The step is scipy's for SLSQP: sqrt(eps) absolute, backwards at an upper bound.
     """
 
     _STEP = math.sqrt(np.finfo(float).eps)

@@ -128,7 +128,7 @@ class ControlOptions:
     # 1/s, beyond the paper: while a DVL velocity is measured the ESOs (10)-(11) get the correction
     # dvl_gain (measured - estimate); they keep running, so losing the DVL switches without a jump.
     # 0.2: with 1 the noise-robust variant chatters (0.16 m mean error with exact sensors, 0.017
-    # m with 0.2; the paper's gains are indifferent) - README "Sensors and faults".
+    # m with 0.2; the paper's gains are indifferent) - docs/sensors.md.
     dvl_gain: float = 0.2
     # s, beyond the paper (the noise-robust option): time constant of a first-order filter on the
     # difference quotients alpha', u_d', q_d' (a "dirty" derivative); 0 is the printed law.

@@ -21,7 +21,7 @@ moment turns destabilising), so the start must not shake the vehicle: it is laun
 inverted trim of the path's angle at t = 0, with its roll, pitch and angle of attack at the path
 speed (:func:`inverted_launch`, the task's ``initial_roll``), the ESOs start at that state, the
 hold's references and integrals start at that trim (``trim_start``), and the controller enters
-the path over :data:`ENTRY_DURATION`. Measured (README.md, "6-DOF trim map"): cases 5, 6 and 7
+the path over :data:`ENTRY_DURATION`. Measured (docs/six_dof.md): cases 5, 6 and 7
 track within 2.2 mm (case 5 1.5 mm over 600 s, no growth), and 18 of the 21 single fins whose
 only trim is inverted; the 3 with the least margin at the launch trim (0.4-4.2 deg) fall back on
 the smooth entry and hold entered level (``level_entry``, 4.9-5.1 mm). With two stuck fins that
@@ -59,7 +59,7 @@ INVERTED_AXIS_WEIGHTS = (20.0, 1.0, 2.0)  # (w_K, w_M, w_N): roll first, it is u
 # With two free fins the yaw moment comes through the roll loop (control/six_dof/roll_steering.py): the
 # heading loop at 0.5 rad/s (lookahead 12 m) instead of 1, a decade below the roll loop's 4.9 rad/s
 # and its right-half-plane zero. Measured (fins 1:+15 2:-15 deg, 100 s): 0.5 rad/s tracks within
-# 1.4 cm; 1 rad/s falls back upright (README.md, "6-DOF trim map").
+# 1.4 cm; 1 rad/s falls back upright (docs/six_dof.md).
 _STEERED_YAW = design_gains(omega_psi=0.5)
 STEERED_LATERAL_GAINS = dataclasses.replace(
     INVERTED_LATERAL_GAINS, **{k: _STEERED_YAW[k] for k in ("lateral_lookahead", "k_psi", "k_r", "k_ipsi")}
@@ -104,7 +104,7 @@ def inverted_launch(scenario, speed: float, solver: TrimSolver | None = None, tr
     the sinusoid (5.7 deg descent at t = 0), the angle of attack builds up over the first second, the
     kinematic law pitches the nose down after it (theta -4.6 -> -13 deg), the destabilising inverted
     BG moment takes the rest and three fins at their limit cannot stop it: it fell back upright
-    after 3.6 s. Launched at the trim of the path's angle, the same controller holds it (README.md)."""
+    after 3.6 s. Launched at the trim of the path's angle, the same controller holds it (docs/six_dof.md)."""
     trajectory = Sinusoid(speed=speed) if trajectory is None else trajectory
     result = (TrimSolver() if solver is None else solver).solve(
         scenario.stuck_fin_map, speed, path_angle=launch_path_angle(trajectory), branch="inverted"
@@ -190,7 +190,7 @@ class InvertedFlightPolicy:
         instead of the level one, and the hold's roll and yaw integrals at that trim's fin moments
         u^2 B delta_trim (rows K, N of :func:`~xauv_mj.control.paper.allocation.fin_moment_matrix`), so
         every error and demand starts at the launch state, known as for the ESOs. Measured
-        (README.md): with zero integrals the roll demand starts 0.20 N m (of the fins' 0.86) short
+        (docs/six_dof.md): with zero integrals the roll demand starts 0.20 N m (of the fins' 0.86) short
         for fin 2 at -30 deg, the slow integral (T_phi = 5 s) loses the destabilised roll and it
         falls back upright after 2.8 s; with the level trim's roll reference (0.5 deg off the
         launch's) fin 2 at -15 deg and fin 3 at +15 deg fell back. True by default; False is the
@@ -318,12 +318,3 @@ class InvertedFlightPolicy:
         if self.steering is not None:
             d["roll_offset"] = self.steering.offset
         return d
-
-
-def flight_policy(env, controller: str = "proposed", **kwargs):
-    """The inverted-flight policy for a task launched rolled over (|initial_roll| > pi / 2), else
-    ``ControllerPolicy.for_environment``."""
-    if abs(getattr(env.task, "initial_roll", 0.0)) > ROLLED_OVER:
-        kwargs.pop("trim_schedule", None)  # inverted flight is trim-scheduled by construction
-        return InvertedFlightPolicy.for_environment(env, controller, **kwargs)
-    return ControllerPolicy.for_environment(env, controller, **kwargs)

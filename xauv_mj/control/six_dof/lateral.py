@@ -115,7 +115,7 @@ class LateralGains:
     k_phi: float = _DESIGN["k_phi"]  # N m/rad, roll angle (beyond the hydrostatic W z_g)
     k_p: float = _DESIGN["k_p"]  # N m s/rad, roll rate (1.69)
     k_iphi: float = _DESIGN["k_iphi"]  # N m/(rad s), roll-angle integral (1.17)
-    ilos_gain: float = 0.0  # 1/s, sigma of the integral LOS (0: the plain LOS; README "Real conditions")
+    ilos_gain: float = 0.0  # 1/s, sigma of the integral LOS (0: the plain LOS; docs/real_conditions.md)
     yaw_integral_max: float = 2.0  # N m, clamp on |k_ipsi int(e_psi)|
     roll_integral_max: float = 0.6  # N m, clamp on |k_iphi int(phi)|
 

@@ -7,7 +7,7 @@ moment to the yaw moment (free 1, 2 or 3, 4: K = +-(a / b) N, M free) or to the 
 (free 1, 4 or 2, 3: K = +-(a / b) M, N free), and two diagonal ones tie M to N (K free). Rolled over
 the roll is unstable (the CG above the CB, a pole at sqrt(W z_g / J_x) = 4.9 rad/s) and so is the
 pitch: the allocator must meet both, and with three axes asked of two fins it gives the third up.
-Measured (README.md, "6-DOF trim map"): fins 1:+15 2:-15 deg, the yaw demand grows from 0.07 to
+Measured (docs/six_dof.md): fins 1:+15 2:-15 deg, the yaw demand grows from 0.07 to
 5.2 N m in 2 s while the fins hold roll and pitch, and the roll goes at 2.5 s.
 
 The roll angle is the third actuator. In the virtual upright frame of
@@ -42,7 +42,7 @@ from xauv_mj.vehicle.params import VehicleParams
 AXES = ("K", "M", "N")
 # The share of the free fins' margin the offset may take; the rest is the roll loop's. Measured
 # (fins 1:+15 2:-15 deg, 100 s, heading loop 0.5 rad/s): 0.5 tracks within 1.4 cm, the whole
-# margin (1.0) falls back upright (README.md, "6-DOF trim map").
+# margin (1.0) falls back upright (docs/six_dof.md).
 OFFSET_SHARE = 0.5
 # s, the low-pass on the offset, by the sign of the tie c. Measured (100 s, mean error over
 # 50-100 s): fins 3:+15 4:-15 deg (c < 0) unfiltered settle into a 2 s roll-yaw limit cycle at

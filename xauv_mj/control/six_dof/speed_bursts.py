@@ -1,7 +1,7 @@
 """Periodic speed bursts along the path: graceful degradation where no trim exists (beyond the paper).
 
 Where a stuck set has no trim at the path's speed but has one faster (case 5, fin 1 at +10 deg:
-none at 1 m/s, one from 1.2 m/s, README.md "6-DOF trim map"), the controller can fly the same
+none at 1 m/s, one from 1.2 m/s, docs/six_dof.md), the controller can fly the same
 depth profile while surging back and forth along the path:
 
     x_b(t) = x_d(t) + (dU / Omega) sin(Omega t),   z_b(t) = z_d(t),

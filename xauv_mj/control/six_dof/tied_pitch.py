@@ -4,8 +4,7 @@ With fins 1, 4 or 2, 3 stuck the two free fins give the pitch and the roll momen
 (M = +-5.25 K, :func:`xauv_mj.control.six_dof.roll_steering.tie`), and rolled over both are unstable. The
 paper's pitch law asks for a pitch moment it expects at once; through the tie it gets it only
 with a roll moment the roll loop must then cancel, and every setting of the three-axis allocator
-and of a roll-offset steering tried fell back upright within 1.2-8.6 s (README.md, "6-DOF trim
-map"). The linearization says why it need not: about the inverted trim of fins 1:+15 4:-15 deg
+and of a roll-offset steering tried fell back upright within 1.2-8.6 s (docs/six_dof.md). The linearization says why it need not: about the inverted trim of fins 1:+15 4:-15 deg
 (:mod:`xauv_mj.vehicle.linearization`) the unstable modes, roll (4.86 1/s), pitch-heave (1.15) and
 sway-yaw (0.64), are each reachable from the two free fins alone (PBH rank full, least singular
 value 4-10e-3 of [A - z I, B]); what fails is the decoupled design, one axis per law, not the

@@ -16,10 +16,10 @@ on the line of sight (today's hold); an inverted trim is flown by
 (0.2, 4, 1), holds depth and pitch (case 5 on the 6-DOF plant, 100 s: 27 cm vertical-plane mean
 error against 4.95 m) but leaves the yaw moment unbalanced, and the vehicle turns off the path:
 23 m of lateral deviation and a 13 m mean position error, against 4.95 m with the default weights
-(README.md, "6-DOF trim map"). There, :mod:`xauv_mj.control.six_dof.speed_bursts` is the opt-in graceful
+(docs/six_dof.md). There, :mod:`xauv_mj.control.six_dof.speed_bursts` is the opt-in graceful
 degradation. On the near-margin misses with a level trim (fins 2:-5, 3:+5, 4:-5 deg) the fin limit
 binds on the sinusoid's climb, where no trim exists; weights (0.2, 1, 1) and (0.2, 4, 1) were both
-worse there than the default (README.md).
+worse there than the default (docs/six_dof.md).
 """
 
 from __future__ import annotations

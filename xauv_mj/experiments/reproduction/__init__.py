@@ -16,9 +16,10 @@ import pathlib
 import time
 from collections.abc import Sequence
 
+from xauv_mj.experiments import executor
+from xauv_mj.experiments.cache import code_version
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
-from xauv_mj.experiments.reproduction import faults
-from xauv_mj.experiments.reproduction.cache import cached_json, code_version, run_episodes
+from xauv_mj.experiments.reproduction import defaults, faults
 from xauv_mj.experiments.reproduction.claims import claims
 from xauv_mj.experiments.reproduction.report import write_report
 from xauv_mj.experiments.reproduction.scenarios import (
@@ -26,10 +27,10 @@ from xauv_mj.experiments.reproduction.scenarios import (
     QUICK_TIME_LIMIT,
     Run,
     check_errata,
-    episode,
     errata_effects,
     paper_runs,
     paper_scenarios,
+    with_horizontal,
 )
 
 DEFAULT_OUT = "renders/reproduction"
@@ -66,39 +67,26 @@ def reproduce(
     t0 = time.perf_counter()
     scenarios = paper_scenarios(quick)
     runs = paper_runs(scenarios, plants)
-    version = code_version()
-    results, ran = run_episodes(runs, episode, out / "cache", jobs=jobs, progress=progress)
+    store = executor.Store(out / "cache", compress=False)
+    done = executor.execute([r.episode for r in runs], store=store, jobs=jobs, progress=progress)
+    results = {r.key: with_horizontal(d.value) for r, d in zip(runs, done)}
     t_runs = time.perf_counter() - t0
     figures = make_figures(results, scenarios, out / "figures", plants)
     horizon = scenarios["nominal"].time_limit
-    key = f"errata_T{horizon:.0f}"
-    path = out / "cache" / f"{key}_{version}.json"
-    errata = cached_json(path, key, version, lambda: errata_effects(horizon, jobs), check_errata)
-    t_errata = time.perf_counter() - t0
-    # the section "Sensors and faults" runs on the planar MuJoCo plant; its time counts in the wall time
-    fault_text = _fault_section(out, version, jobs, quick) if "mujoco" in plants else ""
-    wall = time.perf_counter() - t0
-    command = f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else "")
-    if tuple(plants) != PLANTS:
-        command += "".join(f" --plant {p}" for p in plants)
-    meta = {
-        "command": command,
-        "horizon": f"{horizon:.0f} s" + (" (quick)" if quick else ""),
-        "episodes": f"{len(runs)} on {len(plants)} plants",
-        "code version": version,
-        "episodes run (the rest from the cache)": str(ran),
-        "wall time": f"{wall:.1f} s ({t_runs:.1f} s of episodes, figures and errata to {t_errata:.1f} s, {jobs} job(s))",
-    }
-    extra: list[str] = []
-    if SIX_DOF in plants:  # the 6-DOF fault section: the trim map and the trim-scheduled controller
+    errata = errata_effects(out / "cache" / "errata", horizon, jobs)
+    check_errata(errata)
+    timings = {"runs": t_runs, "errata": time.perf_counter() - t0}
+    # the sections on the MuJoCo plants: "Sensors and faults" (planar), the default policy
+    extra = _sections(out, plants, jobs, quick)
+    timings["sections"] = time.perf_counter() - t0
+    meta = _meta(out, jobs, quick, plants, horizon, runs, sum(not d.cached for d in done), timings)
+    if SIX_DOF in plants:  # the 6-DOF fault section: the trim map and the fault-tolerant modes
         from xauv_mj.experiments.reproduction.six_dof_report import six_dof_section  # matplotlib
 
         logs = {k: results[Run(s, "proposed", SIX_DOF).key] for k, s in scenarios.items() if _six_dof_role(k)}
-        extra, six_figures = six_dof_section(out, logs, jobs, quick)
-        figures = [*figures, *six_figures]
+        six_lines, six_figures = six_dof_section(out, logs, jobs, quick)
+        extra, figures = [*six_lines, "", *extra], [*figures, *six_figures]
         meta["wall time"] += f"; 6-DOF fault section to {time.perf_counter() - t0:.1f} s"
-    if fault_text:
-        extra = [*extra, "", fault_text]
     text = write_report(out / "REPORT.md", results, scenarios, figures, meta, plants, errata, extra)
     verdicts = [dataclasses.asdict(c) for c in claims(results, scenarios, "paper")]
     atomic_write_text(out / "claims.json", json.dumps(verdicts, indent=1))
@@ -106,24 +94,38 @@ def reproduce(
         "report": str(out / "REPORT.md"),
         "figures": figures,
         "episodes": len(runs),
-        "ran": ran,
+        "ran": sum(not d.cached for d in done),
         "wall_time": time.perf_counter() - t0,  # every section, the 6-DOF one included
         "text": text,
     }
 
 
-def _fault_section(out: pathlib.Path, version: str, jobs: int, quick: bool) -> str:
-    """The Markdown of the section "Sensors and faults", its runs cached like the errata's."""
-    horizon = QUICK_TIME_LIMIT if quick else faults.FULL_HORIZON
-    key = f"faults_T{horizon:.0f}" + ("_quick" if quick else "")
-    rows = cached_json(
-        out / "cache" / f"{key}_{version}.json",
-        key,
-        version,
-        lambda: faults.fault_section(horizon, jobs, quick),
-        lambda r: faults.check_fault_section(r, quick),
-    )
-    return faults.markdown(rows)
+def _sections(out: pathlib.Path, plants: Sequence[str], jobs: int, quick: bool) -> list[str]:
+    """The Markdown of the sections beyond the paper that run on the MuJoCo plants: "Sensors and
+    faults" (planar) and the default policy (every plant given)."""
+    lines = []
+    if "mujoco" in plants:
+        lines.append(faults.markdown(faults.fault_section(out / "cache" / "faults", jobs, quick)))
+    lines.append(defaults.markdown(defaults.default_rows(out / "cache" / "defaults", plants, jobs, quick)))
+    return lines
+
+
+def _meta(out, jobs: int, quick: bool, plants, horizon: float, runs, ran: int, timings) -> dict[str, str]:
+    """The report's header: the command, horizon, episodes, code version and wall times."""
+    command = f"xauv reproduce --out {out} --jobs {jobs}" + (" --quick" if quick else "")
+    if tuple(plants) != PLANTS:
+        command += "".join(f" --plant {p}" for p in plants)
+    return {
+        "command": command,
+        "horizon": f"{horizon:.0f} s" + (" (quick)" if quick else ""),
+        "episodes": f"{len(runs)} on {len(plants)} plants",
+        "code version": code_version(),
+        "episodes run (the rest from the cache)": str(ran),
+        "wall time": (
+            f"{timings['sections']:.1f} s ({timings['runs']:.1f} s of episodes, figures and errata to "
+            f"{timings['errata']:.1f} s, {jobs} job(s))"
+        ),
+    }
 
 
 def add_subcommand(subparsers) -> None:

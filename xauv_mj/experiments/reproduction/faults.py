@@ -11,15 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from concurrent import futures
 from typing import Any
 
 import numpy as np
 
 from xauv_mj.control.fault_detection import DetectorSettings
-from xauv_mj.control.noise_robust import policy_arguments
-from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import runner
+from xauv_mj.experiments import executor
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.measures import Measure
+from xauv_mj.experiments.reproduction.scenarios import QUICK_TIME_LIMIT
 from xauv_mj.sensors.presets import IDEAL, REALISTIC
 
 PLANT = "mujoco"
@@ -71,46 +71,48 @@ def fault_runs(quick: bool = False) -> list[FaultRun]:
     for task, ideal in (("fin_jam", ("proposed", "pid", "smc")), ("fin_runaway", ("proposed", "smc"))):
         out += [FaultRun(f"{task}, ideal sensors", task, c, "ideal") for c in ideal]
         out += [FaultRun(f"{task}, realistic", task, c, "realistic") for c in ("robust", "pid")]
-    for task in ("fin_loss", "thrust_loss"):  # not detected: the DOBs absorb them (README)
+    for task in ("fin_loss", "thrust_loss"):  # not detected: the DOBs absorb them (docs/sensors.md)
         out += [FaultRun(f"{task}, ideal sensors", task, c, "ideal") for c in ("proposed", "pid")]
         out += [FaultRun(f"{task}, realistic", task, c, "realistic") for c in ("robust", "pid")]
     return out
 
 
-def _policy_kwargs(run: FaultRun) -> dict[str, Any]:
-    _, kwargs = policy_arguments(run.controller)
+def fault_episode(run: FaultRun, horizon: float) -> Episode:
+    """The episode of ``run`` over ``horizon`` (s), the fault (a fault task's) at half of it."""
+    options = {} if run.task == "nominal" else {"fault_time": 0.5 * horizon}
     preset = _PRESETS[run.sensors]
     # the detector on every run, fault-free ones too (they count the false alarms)
-    kwargs["fault_detection"] = DetectorSettings(servo_rate_limit=preset.servo_rate_limit)
+    policy_options = {"fault_detection": DetectorSettings(servo_rate_limit=preset.servo_rate_limit)}
     if not run.use_dvl:  # otherwise the policy uses the DVL whenever the observation has one
-        kwargs["use_dvl"] = False
-    return kwargs
+        policy_options["use_dvl"] = False
+    return Episode(run.task, PLANT, run.controller, 0, horizon, preset, options, policy_options)
 
 
-def measure(run: FaultRun, horizon: float, fault_time: float) -> dict[str, Any]:
-    """The numbers of one run (a divergence is reported, not raised)."""
-    task_kwargs: dict[str, Any] = {"sensors": _PRESETS[run.sensors]}
-    if run.task != "nominal":
-        task_kwargs["fault_time"] = fault_time
-    row: dict[str, Any] = {**dataclasses.asdict(run), "diverged": None}
-    try:
-        log = runner.run(
-            run.task,
-            policy_arguments(run.controller)[0],
-            PLANT,
-            seed=0,
-            time_limit=horizon,
-            task_kwargs=task_kwargs,
-            policy_kwargs=_policy_kwargs(run),
-        ).log
-    except DivergenceError as exc:
-        return {**row, "diverged": str(exc)}
-    return {**row, **_metrics(log, run, horizon, fault_time)}
+def fault_numbers(outcome) -> dict[str, Any]:
+    """The numbers of one run of the section (a divergence is reported, not raised)."""
+    if outcome.status != "ok":
+        return {"diverged": outcome.message.splitlines()[0]}
+    e = outcome.episode
+    horizon = outcome.task.scenario.time_limit
+    return {"diverged": None, **_metrics(outcome.log, e.task, horizon, 0.5 * horizon)}
 
 
-def _metrics(log, run: FaultRun, horizon: float, fault_time: float) -> dict[str, Any]:
+def _check_numbers(value: Any) -> None:
+    if not isinstance(value, dict) or "diverged" not in value:
+        raise ValueError(f"not a fault-section result: {value!r:.200}")
+    if value["diverged"] is None and not all(
+        isinstance(value.get(k), (int, float)) and math.isfinite(value[k])
+        for k in ("mean_error", "max_error")
+    ):
+        raise ValueError(f"the fault-section result {value!r:.200} has no finite errors")
+
+
+FAULT_NUMBERS = Measure("fault_section", fault_numbers, _check_numbers, record="log")
+
+
+def _metrics(log, task: str, horizon: float, fault_time: float) -> dict[str, Any]:
     t, err = log["t"], log["error"]
-    faulty = run.task not in ("nominal",)
+    faulty = task != "nominal"
     start = min(fault_time + _TRANSIENT, 0.75 * horizon) if faulty else min(50.0, horizon / 2)
     steady = t >= start
     fin_rate = np.degrees(np.abs(np.diff(log["fins"], axis=0)) / np.diff(t)[:, None])[steady[1:]]
@@ -128,7 +130,7 @@ def _metrics(log, run: FaultRun, horizon: float, fault_time: float) -> dict[str,
         "transient": None,
         "switch_jump_deg": None,
     }
-    fin_fault = run.task in ("fin_jam", "fin_runaway")
+    fin_fault = task in ("fin_jam", "fin_runaway")
     out["false_alarm"] = bool(fin and (not fin_fault or fin != 1 or detected < fault_time))
     if faulty:
         window = (t >= fault_time) & (t < fault_time + _TRANSIENT)
@@ -136,7 +138,7 @@ def _metrics(log, run: FaultRun, horizon: float, fault_time: float) -> dict[str,
     if fin_fault and fin == 1 and not out["false_alarm"]:
         out["detection_delay"] = detected - fault_time
         out["angle_error_deg"] = math.degrees(abs(float(log["fault_angle"][-1]) - float(log["fins"][-1, 0])))
-    if run.task == "dvl_failure":
+    if task == "dvl_failure":
         k = int(np.searchsorted(t, fault_time - 1e-9))
         jumps = np.degrees(np.abs(np.diff(log["fins_cmd"], axis=0)).max(axis=1))
         out["switch_jump_deg"] = float(jumps[k - 1 : k + 1].max())
@@ -148,14 +150,17 @@ def _metrics(log, run: FaultRun, horizon: float, fault_time: float) -> dict[str,
 FULL_HORIZON = 120.0  # s: the fault at 60 s, then 30 s of transient and 30 s of steady state
 
 
-def fault_section(horizon: float, jobs: int = 1, quick: bool = False) -> list[dict[str, Any]]:
-    """Every run of the section, measured; the faults strike at half the horizon."""
-    fault_time = 0.5 * horizon
+def fault_section(store, jobs: int = 1, quick: bool = False) -> list[dict[str, Any]]:
+    """Every run of the section, measured (kept in the folder ``store``); the faults strike at half
+    the horizon (:data:`FULL_HORIZON`, or the quick reproduction's)."""
+    horizon = QUICK_TIME_LIMIT if quick else FULL_HORIZON
     runs = fault_runs(quick)
-    if jobs <= 1:
-        return [measure(r, horizon, fault_time) for r in runs]
-    with futures.ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(measure, runs, [horizon] * len(runs), [fault_time] * len(runs)))
+    results = executor.execute(
+        [fault_episode(r, horizon) for r in runs], measure=FAULT_NUMBERS, store=store, jobs=jobs
+    )
+    rows = [{**dataclasses.asdict(r), **res.value} for r, res in zip(runs, results)]
+    check_fault_section(rows, quick)
+    return rows
 
 
 def check_fault_section(rows: Any, quick: bool = False) -> None:

@@ -1,9 +1,10 @@
 """The episodes the reproduction needs: Sections 4.2-4.4 on every plant, the sweeps, the errata readings.
 
-Each :class:`Run` is one episode of the task suite driven by the runner's episode loop; the errata
-readings are runs of :func:`xauv_mj.experiments.runner.run` on the paper plant with other
+Each :class:`Run` is one scenario of the paper on one plant with one controller, and
+:attr:`Run.episode` its :class:`~xauv_mj.experiments.episode.Episode`, which the executor runs and
+stores; the errata readings are episodes on the paper plant with other
 :class:`~xauv_mj.vehicle.params.VehicleParams` readings and
-:class:`~xauv_mj.control.paper.controllers.ControlOptions`.
+:class:`~xauv_mj.control.paper.controllers.ControlOptions` fields as policy options.
 """
 
 from __future__ import annotations
@@ -11,18 +12,16 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
-from concurrent import futures
 from typing import Any
 
 import numpy as np
 
 from xauv_mj import tasks
 from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions
-from xauv_mj.control.policy import ControllerPolicy
-from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import runner
-from xauv_mj.experiments.logs import BASE_COLUMNS, FIN_COLUMNS
-from xauv_mj.tasks.common import make_environment
+from xauv_mj.experiments import executor
+from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.logs import steady_state_statistics
+from xauv_mj.experiments.measures import Measure
 from xauv_mj.tasks.scenarios import SWEEP_ANGLES_DEG, Scenario, scenario, stuck_sweep
 from xauv_mj.vehicle.params import VehicleParams
 
@@ -50,11 +49,30 @@ class Run:
 
     @property
     def key(self) -> str:
-        """A file-name-safe identity of the run."""
+        """The run's identity: its episode's name."""
+        return self.episode.name
+
+    @property
+    def episode(self) -> Episode:
+        """The episode of this run: the scenario's task (``stuck_sweep`` with its angle, ``case8``
+        with its xi) on the plant, flown by the controller (without the hold: ``lateral_hold``)."""
         s = self.scenario
-        name = s.name.replace("+", "p").replace("-", "m")
-        hold = "" if self.lateral_hold is None else ("_lathold" if self.lateral_hold else "_latnone")
-        return f"{self.plant}_{self.controller}_{name}_xi{s.xi:.2f}_T{s.time_limit:.0f}{hold}"
+        task, options = _task_of(s)
+        duration = None if s.time_limit == tasks.SCENARIOS["nominal"].time_limit else s.time_limit
+        hold = {} if self.lateral_hold is None else {"lateral_hold": self.lateral_hold}
+        return Episode(task, self.plant, self.controller, 0, duration, options=options, policy_options=hold)
+
+
+def _task_of(s: Scenario) -> tuple[str, dict]:
+    """The task and options of a scenario of :func:`paper_scenarios`."""
+    if s.name in tasks.SCENARIOS:
+        return s.name, {}
+    if s.name.startswith("stuck_sweep"):
+        ((fin, angle),) = s.stuck_fins
+        return "stuck_sweep", {"angle_deg": round(math.degrees(angle), 9), "fin": fin}
+    if s.name.startswith("case8_xi"):
+        return "case8", {"xi": s.xi}
+    raise ValueError(f"scenario {s.name!r} is not one of the reproduction's")
 
 
 def xi_case8(xi: float) -> Scenario:
@@ -92,35 +110,13 @@ def paper_runs(scenarios: Mapping[str, Scenario], plants: Sequence[str] = PLANTS
     return list(unique.values())
 
 
-def episode(run: Run) -> dict[str, np.ndarray]:
-    """Run one episode of ``run`` with the runner's episode loop and return its log as plain arrays."""
-    module = tasks.plant_module(run.plant)
-    env = make_environment(run.scenario, module.make_physics, free=run.plant == "mujoco-6dof", random=0)
-    policy_kwargs = {} if run.lateral_hold is None else {"lateral_hold": run.lateral_hold}
-    policy = ControllerPolicy.for_environment(env, run.controller, **policy_kwargs)
-    log = dict(runner.run_episode(env, policy))
+def with_horizontal(log) -> dict[str, np.ndarray]:
+    """A stored log as the report reads it: plain arrays, the 6-DOF plant's y, roll and yaw zero
+    on the vertical-plane plants (there they are zero by construction)."""
+    out = dict(log)
     for name in _HORIZONTAL:
-        log.setdefault(name, np.zeros_like(log["t"]))
-    check_episode_log(run, log)
-    return log
-
-
-def check_episode_log(run: Run, log: dict[str, np.ndarray]) -> None:
-    """ValueError saying what is wrong unless ``log`` is a whole, finite log of ``run``.
-
-    Whole: every column of :data:`~xauv_mj.experiments.logs.BASE_COLUMNS`, the fin angles and the
-    horizontal columns, each with one row per control step of ``run``'s horizon; finite: every value.
-    """
-    rows = runner.episode_rows(run.scenario.time_limit, tasks.CONTROL_TIMESTEP)
-    missing = [c for c in (*BASE_COLUMNS, *FIN_COLUMNS, *_HORIZONTAL) if c not in log]
-    if missing:
-        raise ValueError(f"the log of {run.key} lacks the column(s) {missing}")
-    for name, value in log.items():
-        value = np.asarray(value)
-        if value.shape[:1] != (rows,) or (name in FIN_COLUMNS and value.shape != (rows, 4)):
-            raise ValueError(f"column {name!r} of {run.key} has shape {value.shape}, expected {rows} rows")
-        if not np.issubdtype(value.dtype, np.number) or not np.all(np.isfinite(value)):
-            raise ValueError(f"column {name!r} of {run.key} holds non-finite or non-numeric values")
+        out.setdefault(name, np.zeros_like(out["t"]))
+    return out
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,41 +145,34 @@ ERRATA_READINGS = (
 )
 
 
-def errata_effects(time_limit: float, jobs: int = 1) -> list[dict[str, float | str | None]]:
-    """Every reading of :data:`ERRATA_READINGS` on the paper plant: its statistics, or why it diverged.
-
-    Each entry has ``reading``, ``AVE`` and ``MAX`` (m, steady state), ``final_error`` (m) and
-    ``diverged`` (the error message, or None). The readings run in ``jobs`` processes: one after
-    the other they cost 19 s of a cold reproduction with the second core idle.
-    """
-    if jobs <= 1:
-        return [_errata_row(r, time_limit) for r in ERRATA_READINGS]
-    with futures.ProcessPoolExecutor(max_workers=jobs) as pool:
-        return list(pool.map(_errata_row, ERRATA_READINGS, [time_limit] * len(ERRATA_READINGS)))
-
-
-def _errata_row(r: Reading, time_limit: float) -> dict[str, float | str | None]:
-    """One reading's row of :func:`errata_effects`."""
-    row: dict[str, float | str | None] = dict(reading=r.label, AVE=None, MAX=None, final_error=None)
-    try:
-        res = runner.run(
-            r.task,
-            "proposed",
-            "paper",
-            time_limit=time_limit,
-            params=r.params,
-            control_options=r.control_options,
-        )
-    except DivergenceError as exc:
-        return {**row, "diverged": str(exc)}
-    final = float(res.log["error"][-1])
-    return {
-        **row,
-        "AVE": res.statistics["AVE"],
-        "MAX": res.statistics["MAX"],
-        "final_error": final,
-        "diverged": None,
+def reading_episode(r: Reading, time_limit: float) -> Episode:
+    """The episode of reading ``r`` over ``time_limit`` (s): the paper plant simulates its
+    VehicleParams, the proposed controller is designed with them and takes its ControlOptions."""
+    changed = {
+        f.name: getattr(r.control_options, f.name)
+        for f in dataclasses.fields(ControlOptions)
+        if getattr(r.control_options, f.name) != getattr(ControlOptions(), f.name)
     }
+    options = {} if r.params == VehicleParams() else {"params": r.params}
+    return Episode(r.task, "paper", "proposed", 0, time_limit, options=options, policy_options=changed)
+
+
+def errata_numbers(outcome) -> dict[str, float | str | None]:
+    """One reading's statistics: ``AVE`` and ``MAX`` (m, steady state) and ``final_error`` (m), or
+    why it diverged (``diverged``, the message; None otherwise)."""
+    if outcome.status != "ok":
+        return dict(AVE=None, MAX=None, final_error=None, diverged=outcome.message.splitlines()[0])
+    stats = steady_state_statistics(outcome.tracking, outcome.task.scenario.steady_state_start)
+    final = float(outcome.tracking["error"][-1])
+    return dict(AVE=stats["AVE"], MAX=stats["MAX"], final_error=final, diverged=None)
+
+
+def errata_effects(store, time_limit: float, jobs: int = 1) -> list[dict[str, float | str | None]]:
+    """Every reading of :data:`ERRATA_READINGS` on the paper plant, one row each (``reading`` and
+    :func:`errata_numbers`), run in ``jobs`` processes and kept in the folder ``store``."""
+    episodes = [reading_episode(r, time_limit) for r in ERRATA_READINGS]
+    results = executor.execute(episodes, measure=ERRATA, store=store, jobs=jobs)
+    return [{"reading": r.label, **res.value} for r, res in zip(ERRATA_READINGS, results)]
 
 
 def check_errata(rows: Any) -> None:
@@ -195,12 +184,22 @@ def check_errata(rows: Any) -> None:
     ):
         raise ValueError(f"the errata rows are not one per reading of ERRATA_READINGS: {rows!r:.200}")
     for row in rows:
-        numbers = [row.get(k) for k in ("AVE", "MAX", "final_error")]
-        if isinstance(row.get("diverged"), str):
-            ok = all(v is None for v in numbers)
-        else:
-            ok = row.get("diverged", "") is None and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in numbers
-            )
-        if not ok:
-            raise ValueError(f"the errata row {row!r} is neither finite statistics nor a divergence")
+        check_errata_numbers(row)
+
+
+def check_errata_numbers(row: Any) -> None:
+    """ValueError unless ``row`` is one reading's :func:`errata_numbers`: finite statistics, or a divergence."""
+    if not isinstance(row, dict):
+        raise ValueError(f"an errata result is a mapping, got {row!r:.200}")
+    numbers = [row.get(k) for k in ("AVE", "MAX", "final_error")]
+    if isinstance(row.get("diverged"), str):
+        ok = all(v is None for v in numbers)
+    else:
+        ok = row.get("diverged", "") is None and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in numbers
+        )
+    if not ok:
+        raise ValueError(f"the errata row {row!r} is neither finite statistics nor a divergence")
+
+
+ERRATA = Measure("errata", errata_numbers, check_errata_numbers)

@@ -256,9 +256,10 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
         )
         + ".",
         "",
-        "Achieved errors (mean of sqrt(e_x^2 + e_z^2 + y^2) over t >= 50 s) are of the trim-scheduled "
-        "controller (`trim_schedule=True`: roll and crab references and allocator centre from the trim), "
-        "launched upright; for the rows marked inverted, of the inverted-flight policy "
+        "Achieved errors (mean of sqrt(e_x^2 + e_z^2 + y^2) over t >= 50 s) are of the mode `auto` flies "
+        "(xauv_mj/control/six_dof/modes.py): the trim-scheduled controller (policy `trim_schedule`: roll "
+        "and crab references and allocator centre from the trim), "
+        "launched upright; for the rows marked inverted, of the inverted-flight policy (`inverted`) "
         "(`xauv_mj/control/six_dof/inverted_flight.py`: the same laws in the virtual upright frame) launched rolled "
         "over at the inverted trim of the path's angle at the path speed: every single fin whose map trim "
         "is the inverted one, cases 5-7, and the pairs whose two free fins tie the yaw to the roll "
@@ -273,7 +274,13 @@ def section(results: Mapping, baseline: Mapping[str, float]) -> list[str]:
     md += _target_lines(rows, runs, 1, SINGLE_TARGET, LATERAL_TARGET)
     md += _target_lines(rows, runs, 2, PAIR_TARGET, None)
     md += _regression_lines(runs, baseline)
-    md += [
+    return md + _case_lines(results, baseline)
+
+
+def _case_lines(results: Mapping, baseline: Mapping) -> list[str]:
+    """The table of cases 5-7 flown over 150 s and more: faster, with speed bursts, inverted."""
+    rows, runs = results["map"], results["runs"]
+    md = [
         "",
         "| case | path speed | map | mean error | max lateral | final error | today's mean |",
         "|---|---|---|---|---|---|---|",
