@@ -61,6 +61,18 @@ CONTROL_TIMESTEP = 0.02  # (Seconds) the paper prints none; erratum 11
 # (Meters) full reward within 5 cm of the reference, 0.1 one hull length further out.
 _REWARD = GaussianTolerance(lower=0.0, upper=0.05, margin=HullGeometry().length, value_at_margin=0.1)
 _DEG = math.pi / 180.0
+# The observation's entries in the order get_observation gives them, and their shapes.
+_SHAPES = {"time": (), "position": (2,), "pitch": (), "pitch_rate": (), "fin_angles": (4,), "reference": (2,)}
+_FREE_SHAPES = {"lateral": (), "heading": (), "roll": (), "roll_rate": (), "yaw_rate": ()}
+
+
+def tracking_error(position, reference, free: bool) -> tuple[float, float, float]:
+    """The error (x - x_d, y, z - z_d), m, of the true ``position`` (x, y, z) from the
+    ``reference`` (x_d, z_d): the lateral deviation y counts on the free (6-DOF) tasks, whose path
+    lies in the plane y = 0; on the planar and paper plants it is 0."""
+    x, y, z = position
+    x_d, z_d = reference
+    return x - x_d, (y if free else 0.0), z - z_d
 
 
 def position_error(e_x: float, e_y: float, e_z: float) -> float:
@@ -158,6 +170,21 @@ class TrackingTask(control.Task):
 
     def action_spec(self, physics):
         return self._action_spec
+
+    def observation_spec(self, physics) -> collections.OrderedDict:
+        """The observation's names, shapes and dtype (the module's table), without reading the
+        sensors: dm_control's default would build an observation, and with sensors other than
+        ideal that draws noise from the task's random state before the episode starts."""
+        names = list(_SHAPES)
+        if self.free:
+            names += list(_FREE_SHAPES)
+        if self.observe_velocities:
+            names.append("velocity")
+        if self._suite is not None:
+            names += ["dvl_velocity", "dvl_valid"]
+        velocity = (3,) if self.free else (2,)
+        shapes = {**_SHAPES, **_FREE_SHAPES, "velocity": velocity, "dvl_velocity": velocity, "dvl_valid": ()}
+        return collections.OrderedDict((n, specs.Array(shapes[n], np.float64, name=n)) for n in names)
 
     def initial_state(self) -> np.ndarray:
         """The scenario's start [x, z, theta, u, w, q], perturbed by ``random`` if it asks for it."""
@@ -257,16 +284,10 @@ class TrackingTask(control.Task):
         obs["dvl_valid"] = measured["dvl_valid"]
         return obs
 
-    def tracking(self, physics) -> tuple[list[float], tuple[float, float], tuple[float, float, float]]:
-        """The true position (x, y, z), the reference (x_d, z_d) and the error (x - x_d, y, z - z_d),
-        m: the lateral deviation y is the free tasks' (the path lies in the plane y = 0); 0 on the
-        planar and paper plants."""
-        _, (x, y, z), (x_d, z_d) = self._readout(physics)
-        return [x, y, z], (x_d, z_d), (x - x_d, (y if self.free else 0.0), z - z_d)
-
     def tracking_error(self, physics) -> tuple[float, float, float]:
-        """The true position's error (x - x_d, y, z - z_d), m (:meth:`tracking`)."""
-        return self.tracking(physics)[2]
+        """The true position's error (x - x_d, y, z - z_d), m (:func:`tracking_error`)."""
+        _, position, reference = self._readout(physics)
+        return tracking_error(position, reference, self.free)
 
     def position_error(self, physics) -> float:
         """Distance from the reference, m (vertical plane; the free tasks add the lateral deviation)."""

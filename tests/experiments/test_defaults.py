@@ -3,7 +3,7 @@
 Each target is the issue's, on the position error of every front end (3-D on the 6-DOF plant,
 lateral deviation included), mean over t >= 50 s: cases 5-7 on the 6-DOF plant within 2 cm
 (flown inverted, measured 0.15-0.21 cm), the DVL failure within 15 cm (the noise-robust variant,
-measured 8.5 cm), the cross current on the 6-DOF plant within 2 cm (the integral LOS, measured
+measured 12.3 cm), the cross current on the 6-DOF plant within 2 cm (the integral LOS, measured
 1.0 cm), and the nominal run on every plant within 1 % of the paper's controller (auto flies it:
 the two agree to rounding). docs/reproduction/REPORT.md tabulates the same runs.
 """

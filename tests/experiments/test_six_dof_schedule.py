@@ -88,7 +88,10 @@ def test_runs_start_longest_first_and_return_in_the_specs_order(grid, tmp_path):
 
 
 def test_a_map_decided_run_that_auto_flew_otherwise_is_an_error(grid, tmp_path):
-    with pytest.raises(RuntimeError, match="auto flew 'proposed' on stuck_.* the map says 'trim_schedule'"):
+    with pytest.raises(
+        RuntimeError,
+        match=r"auto flew 'proposed' \(level entry None\) on stuck_.* the map says 'trim_schedule'",
+    ):
         grid(tmp_path, flown_by_auto="proposed")
 
 

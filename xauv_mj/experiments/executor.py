@@ -119,6 +119,7 @@ class Store:
     folder: Path
     measure: Measure | None = None
     compress: bool = True  # logs: compressed (results to keep) or not (a cache written while workers run)
+    version: str = dataclasses.field(init=False)  # the code version its results are valid for
 
     def __post_init__(self):
         object.__setattr__(self, "folder", ensure_writable_dir(self.folder))

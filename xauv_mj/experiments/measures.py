@@ -79,6 +79,13 @@ def tracking_numbers(arrays: Mapping[str, np.ndarray], steady_start: float) -> d
     return out
 
 
+def _plain(options) -> dict[str, Any]:
+    """A policy's options as JSON values (a frozen option as its text)."""
+    return {
+        k: v if v is None or isinstance(v, (bool, int, float, str)) else repr(v) for k, v in options.items()
+    }
+
+
 def summary(outcome) -> dict[str, Any]:
     """The SUMMARY row of ``outcome`` (see the module); a diverged or failed episode is a row too."""
     e = outcome.episode
@@ -91,6 +98,7 @@ def summary(outcome) -> dict[str, Any]:
         "seed": e.seed,
         "options": dict(e.to_dict()["options"]),
         "flown": outcome.plan["policy"],
+        "flown_options": _plain(outcome.plan["options"]),
         "status": outcome.status,
         "message": outcome.message,
         "time_limit": outcome.task.scenario.time_limit,

@@ -30,7 +30,7 @@ from xauv_mj import tasks
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.logs import EpisodeLog, EpisodeRecorder, episode_rows
-from xauv_mj.tasks.base import position_error
+from xauv_mj.tasks.base import position_error, tracking_error
 
 StepHook = Callable[[Any, int, Sequence[float]], None]
 RECORDS = ("log", "tracking")  # what an episode keeps: every signal, or the tracking errors
@@ -40,8 +40,11 @@ def _log_row(env, timestep, action: np.ndarray) -> tuple[list[float], list[float
     """The scalar columns of one log row (BASE_COLUMNS, then FREE_COLUMNS) and the fin command."""
     physics, task = env.physics, env.task
     obs = timestep.observation
-    # The true state, from the physics (the observation is what the sensors measured).
-    (x, y, z), (x_d, z_d), (e_x, e_y, e_z) = task.tracking(physics)
+    # The true state, from the physics (the observation is what the sensors measured); the
+    # reference is never measured, so the observation's is the task's at this time.
+    x, y, z = physics.inertial_position().tolist()
+    x_d, z_d = obs["reference"].tolist()
+    e_x, e_y, e_z = tracking_error((x, y, z), (x_d, z_d), task.free)
     u, v, w, p, q, r = physics.body_velocity().tolist()
     d_u, d_w, d_q = (float(d) for d in physics.disturbance_now())
     action = np.asarray(action, dtype=float)
@@ -162,7 +165,12 @@ def meta(episode: Episode, env, policy) -> dict[str, Any]:
         "policy": episode.policy,
         "plant": episode.plant,
         "seed": episode.seed,
-        "flown": {"policy": plan.policy, "reason": plan.reason, "launch": dict(plan.launch)},
+        "flown": {
+            "policy": plan.policy,
+            "options": dict(plan.options),
+            "reason": plan.reason,
+            "launch": dict(plan.launch),
+        },
         "description": tasks.describe(episode.task),
         "scenario": scenario.name,
         "disturbance_case": scenario.disturbance_case,

@@ -24,6 +24,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
+import typing
 from collections.abc import Mapping
 
 import numpy as np
@@ -91,8 +92,7 @@ class Command:
         return np.concatenate(([self.thrust], self.fins))
 
 
-@dataclasses.dataclass(frozen=True)
-class Demand:
+class Demand(typing.NamedTuple):
     """What the laws ask of the actuators in one step: thrust X_T (N, saturated, eq. (32)), the
     pitch moment tau_qd (N m, eq. (34)-(38)) and the surge estimate u_hat (m/s) that scales the
     fins' moment in the allocation (39)."""

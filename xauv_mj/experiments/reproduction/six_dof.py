@@ -208,8 +208,12 @@ def _check_flown(spec: dict, row: dict) -> None:
     """RuntimeError unless ``auto`` flew a map-decided spec in the mode the map gives it."""
     if spec.get("auto"):
         expected = "inverted" if spec.get("inverted") else "trim_schedule"
-        if row["flown"] != expected:
-            raise RuntimeError(f"auto flew {row['flown']!r} on {row['name']}, the map says {expected!r}")
+        level = row.get("flown_options", {}).get("level_entry")
+        if row["flown"] != expected or level != spec.get("level_entry"):
+            raise RuntimeError(
+                f"auto flew {row['flown']!r} (level entry {level!r}) on {row['name']}; the map says "
+                f"{expected!r} (level entry {spec.get('level_entry')!r})"
+            )
 
 
 def _cost(spec: dict) -> float:
