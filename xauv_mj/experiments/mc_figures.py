@@ -32,8 +32,9 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def write_figures(out: Path, rows: Sequence[Mapping[str, Any]]) -> dict[str, Path]:
-    """error_cdf.png and error_vs_perturbation.png in ``out``."""
+def write_figures(out: Path, rows: Sequence[Mapping[str, Any]], prefix: str = "") -> dict[str, Path]:
+    """``prefix``error_cdf.png and ``prefix``error_vs_perturbation.png in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
     groups = _groups(rows)
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for label, members in groups.items():
@@ -47,7 +48,7 @@ def write_figures(out: Path, rows: Sequence[Mapping[str, Any]]) -> dict[str, Pat
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    paths = {"cdf": _save(fig, out / "error_cdf.png")}
+    paths = {"cdf": _save(fig, out / f"{prefix}error_cdf.png")}
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for label, members in groups.items():
         good = [r for r in members if not failed(r)]
@@ -61,5 +62,5 @@ def write_figures(out: Path, rows: Sequence[Mapping[str, Any]]) -> dict[str, Pat
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    paths["perturbation"] = _save(fig, out / "error_vs_perturbation.png")
+    paths["perturbation"] = _save(fig, out / f"{prefix}error_vs_perturbation.png")
     return paths

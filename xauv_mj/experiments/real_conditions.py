@@ -31,12 +31,14 @@ from xauv_mj.experiments.conditions import (
     Condition,
     Sweep,
 )
+from xauv_mj.experiments.cache import code_version
 from xauv_mj.experiments.episode import Episode, from_dict
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
 from xauv_mj.experiments.measures import SUMMARY, Measure
 from xauv_mj.vehicle.fin_stall import FinStall
 
 DEFAULT_OUT = "renders/conditions"
+FIGURES = "figures"  # the report's figures, <condition folder>_error_cdf.png and the like
 
 
 def _plan(c: Condition, n: int, duration: float | None, policies: Sequence[str] | None) -> list[Episode]:
@@ -94,7 +96,7 @@ def run_conditions(
         start = time.perf_counter()
         rows = montecarlo.run(episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler)
         mc_summary.write_outputs(out / c.folder, rows)
-        write_figures(out / c.folder, rows)
+        write_figures(out / FIGURES, rows, prefix=f"{c.folder}_")
         print(f"{c.name}: {len(rows)} episodes ({time.perf_counter() - start:.0f} s)")
         results[c.name] = rows
     return results
@@ -111,8 +113,6 @@ def _by_policy(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
 def report_markdown(results: Mapping[str, Sequence[Mapping[str, Any]]], conditions=CONDITIONS) -> str:
     """The report: one table row per condition and controller, the advantage and what breaks first."""
     lines = [
-        "# Real conditions: proposed, its noise-robust variant, SMC and PID over Monte Carlo episodes",
-        "",
         "Failure: the episode diverged, or its steady-state MAX error exceeds one hull length",
         f"({mc_summary.FAILURE_MAX_ERROR:.2f} m). AVE and MAX in cm over the surviving episodes, t >= 50 s.",
         "Ratio: the baseline's median AVE over the proposed controller's (> 1: the proposed controller",
@@ -425,6 +425,22 @@ def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[di
     )
 
 
+def _header(args, out: Path, results, wall: float) -> str:
+    """The report's first lines: the command that made it, the code version, the run's size and
+    wall time, and its figures."""
+    command = f"xauv conditions --n {args.n} --n-sweep {args.n_sweep} --jobs {args.jobs}"
+    command += "" if args.duration is None else f" --duration {args.duration:g}"
+    episodes = sum(len(rows) for rows in results.values())
+    figures = sorted((out / FIGURES).glob("*.png")) if (out / FIGURES).is_dir() else []
+    links = ", ".join(f"[{p.stem}]({FIGURES}/{p.name})" for p in figures)
+    return (
+        "# Real conditions: proposed, its noise-robust variant, SMC and PID over Monte Carlo episodes\n\n"
+        f"Made by `{command}` (code version {code_version()}): {episodes} episodes of the report's "
+        f"conditions{' (read back: --report-only)' if args.report_only else ''}, {wall / 60:.1f} min. "
+        "The interpretation is in docs/real_conditions.md.\n\n" + (f"Figures: {links}.\n\n" if links else "")
+    )
+
+
 def _cli(args) -> int:
     montecarlo.check_count(args.n)
     if args.n_sweep != 0:
@@ -436,12 +452,14 @@ def _cli(args) -> int:
         raise ValueError(
             f"--report-only needs the results of an earlier run in --out, and {str(out)!r} is not a folder"
         )
+    start = time.perf_counter()
     results = _results(args, CONDITIONS, args.n)
     parts = [report_markdown(results), failed_markdown(results), buoyancy_markdown(results)]
     if args.n_sweep:
         parts.append(sweeps_markdown({**results, **_results(args, SWEEP_CONDITIONS, args.n_sweep)}))
     stall = stall_study(out, jobs=args.jobs, run=not args.report_only)
-    text = "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall)
+    head = _header(args, out, results, time.perf_counter() - start)
+    text = head + "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall)
     path = atomic_write_text(out / "REPORT.md", text)
     print(text)
     print(f"wrote {path}")
