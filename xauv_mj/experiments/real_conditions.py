@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from xauv_mj.experiments import arguments, executor, mc_summary, montecarlo
+from xauv_mj.experiments.cache import code_version
 from xauv_mj.experiments.conditions import (
     BREAK_FAILURE_RATE,
     CONDITIONS,
@@ -31,7 +32,6 @@ from xauv_mj.experiments.conditions import (
     Condition,
     Sweep,
 )
-from xauv_mj.experiments.cache import code_version
 from xauv_mj.experiments.episode import Episode, from_dict
 from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
 from xauv_mj.experiments.measures import SUMMARY, Measure
