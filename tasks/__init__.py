@@ -51,7 +51,7 @@ TAGS = tuple(sorted({tag for m in _PLANT_MODULES.values() for tag in m.SUITE.tag
 
 def check_plant(plant: str) -> str:
     """``plant`` if it is one of :data:`PLANTS`, else ValueError naming it."""
-    if plant not in _PLANT_MODULES:
+    if not isinstance(plant, str) or plant not in _PLANT_MODULES:
         raise ValueError(f"Plant {plant!r} does not exist; expected one of {list(PLANTS)}.")
     return plant
 

@@ -23,6 +23,7 @@ from xauv_mj.tasks.base import CONTROL_TIMESTEP, TrackingTask
 from xauv_mj.tasks.fault_tasks import FaultSchedule
 from xauv_mj.tasks.scenarios import Scenario
 from xauv_mj.vehicle.params import VehicleParams
+from xauv_mj.vehicle.trim import check_speed
 
 PhysicsFactory = Callable[[Scenario, VehicleParams, bool], Any]
 
@@ -248,9 +249,7 @@ def _trajectory(trajectory, speed):
         raise ValueError(
             f"give a trajectory or a speed, not both (speed={speed!r}, trajectory={trajectory!r})"
         )
-    if isinstance(speed, bool) or not isinstance(speed, (int, float)):
-        raise ValueError(f"speed must be a positive number of m/s, got {speed!r}")
-    return Sinusoid(speed=float(speed))
+    return Sinusoid(speed=check_speed(speed))
 
 
 def register_tasks(suite: containers.TaggedTasks, make_physics: PhysicsFactory, *, free: bool) -> None:

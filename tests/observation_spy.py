@@ -20,11 +20,6 @@ class Recording(Mapping):
         return len(self._obs)
 
 
-class Step:
-    """A TimeStep whose observation is replaced (e.g. by a :class:`Recording`)."""
-
-    def __init__(self, ts, obs):
-        self._ts, self.observation = ts, obs
-
-    def first(self):
-        return self._ts.first()
+def Step(ts, obs):
+    """``ts`` with its observation replaced (e.g. by a :class:`Recording`)."""
+    return ts._replace(observation=obs)  # a NamedTuple's public copy-with-changes

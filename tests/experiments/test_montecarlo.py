@@ -59,7 +59,10 @@ def test_dask_backend_on_a_real_local_cluster_gives_the_same_rows(serial, tmp_pa
 
 def test_a_diverging_episode_is_a_failure_with_its_seed_and_the_others_finish(tmp_path):
     fine = Episode("nominal", "mujoco", "proposed", 0, DURATION)
-    wild = Episode("nominal", "mujoco", "proposed", 7, DURATION, options={"current": (50.0, 0.0, 0.0)})
+    # launched pitching at 20 rad/s: the quadratic pitch damping's acceleration overflows in 0.02 s
+    wild = Episode(
+        "nominal", "mujoco", "proposed", 7, DURATION, options={"initial_state": (0, 10, 0, 1.5, 0, 20.0)}
+    )
     rows = mc.run([wild, fine], tmp_path, jobs=1)
     by_seed = {r["seed"]: r for r in rows}
     assert by_seed[7]["status"] == "diverged" and "diverged" in by_seed[7]["message"]

@@ -27,6 +27,7 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import dm_env
 import numpy as np
 
 from xauv_mj.control.fault_detection import DetectorSettings, FinFaultDetector
@@ -150,7 +151,7 @@ class ControllerPolicy:
         """A policy matched to ``env``: its scenario, trajectory and plant (free or not); a
         ``trajectory`` keyword replaces the one the controller tracks (the task still measures
         against its own)."""
-        task = env.task
+        task = task_of(env)
         sensors = getattr(task, "sensors", None)
         if (
             "fault_detection" not in kwargs
@@ -200,6 +201,8 @@ class ControllerPolicy:
 
         The controller's demands (thrust, tau_qd) and, on free tasks, the hold's roll and yaw
         demands are allocated here: the controller never calls back into the policy."""
+        if not isinstance(timestep, dm_env.TimeStep):
+            raise ValueError(f"a policy acts on a dm_env TimeStep, got {timestep!r:.100}")
         meas = self.measurement(timestep.observation)
         if timestep.first():
             self.controller.reset(meas)
@@ -250,6 +253,14 @@ class ControllerPolicy:
             d["fault_angle"] = self.detector.faults.get(fin, float("nan"))
             d["fault_detected_at"] = self.detector.detection_times.get(fin, float("nan"))
         return d
+
+
+def task_of(env):
+    """The tracking task of ``env``; ValueError if ``env`` is not an environment of xauv_mj.tasks."""
+    task = getattr(env, "task", None)
+    if task is None or not hasattr(task, "scenario"):
+        raise ValueError(f"expected a dm_control environment of xauv_mj.tasks, got {env!r:.100}")
+    return task
 
 
 def _hold_wanted(lateral_hold, free: bool, trim_schedule) -> bool:

@@ -35,7 +35,7 @@ from typing import Any
 from xauv_mj.control.noise_robust import noise_robust_gains, noise_robust_lateral_gains, noise_robust_options
 from xauv_mj.control.paper.controllers import CONTROLLERS, ControlOptions, make_controller
 from xauv_mj.control.paper.trajectory import path_speed
-from xauv_mj.control.policy import ControllerPolicy
+from xauv_mj.control.policy import ControllerPolicy, task_of
 from xauv_mj.control.six_dof import inverted_flight, modes
 from xauv_mj.control.six_dof.lateral import LateralGains
 from xauv_mj.control.six_dof.speed_bursts import speed_burst_policy
@@ -254,6 +254,7 @@ def plan(name: str, env, *, can_launch: bool = True, **options) -> Plan:
     """What ``name`` with ``options`` flies on ``env`` (``auto`` resolved by :func:`choose`), and the
     launch it needs; ValueError naming an unknown name or option, or a plant it cannot fly."""
     entry = check_policy(name, options)
+    task_of(env)  # ValueError naming anything but an environment of the suite
     if name == "auto":
         return choose(env, can_launch=can_launch)
     if entry.free_only and not getattr(env.task, "free", False):

@@ -297,6 +297,9 @@ class SceneRenderer:
         self.close()
 
 
+MAX_FPS = 240.0  # frames per second: beyond what players show; a larger value is a mistake
+
+
 @dataclasses.dataclass(frozen=True)
 class VideoOptions:
     """How an episode becomes a video: size, frame rate and how much faster than real time."""
@@ -319,6 +322,8 @@ class VideoOptions:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"video {name} must be positive and finite, got {v!r}")
+        if self.fps > MAX_FPS:
+            raise ValueError(f"video fps must be at most {MAX_FPS:g} frames per second, got {self.fps!r}")
 
     @property
     def frame_interval(self) -> float:
@@ -462,6 +467,12 @@ class EpisodeVideo:
         scenario: str = "",
         plant: str = "",
     ):
+        if options.frame_interval < env.control_timestep() - 1e-12:
+            raise ValueError(
+                f"a video frame every {options.frame_interval:g} s of simulated time (--speedup {options.speedup:g} "
+                f"over --fps {options.fps:g}) is more often than the control step, {env.control_timestep():g} s: "
+                "lower the fps or raise the speed-up"
+            )
         self.env = env
         self.options = options
         self.labels = (controller, scenario, plant)

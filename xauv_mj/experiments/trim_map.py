@@ -126,8 +126,10 @@ def trim_map(
 
 def describe(row: Mapping) -> str:
     """A row as one line: the trim's numbers or the binding constraint."""
-    stuck = " ".join(f"{k}:{v:+g}" for k, v in sorted(row["stuck"].items())) or "none"
-    head = f"stuck {stuck} deg at {row['speed']:g} m/s:"
+    stuck = " ".join(f"{k}:{v:+g}" for k, v in sorted(row["stuck"].items()))
+    head = (
+        f"stuck {stuck} deg at {row['speed']:g} m/s:" if stuck else f"no stuck fin at {row['speed']:g} m/s:"
+    )
     if row["feasible"]:
         fins = ", ".join(f"{d:+.2f}" for d in row["fins"])
         return (

@@ -14,10 +14,23 @@ motion without current (tests/vehicle/test_currents.py).
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 from xauv_mj.errors import check_finite
+
+# m/s: no ocean current runs faster (the fastest tidal races reach about 5 m/s); a larger value
+# is a mistake (a unit, a typo) that the hydrodynamics would turn into overflowing loads.
+MAX_CURRENT = 10.0
+
+
+def _check_speed(name: str, v: np.ndarray) -> None:
+    check_finite(name, v)
+    if math.hypot(*v) > MAX_CURRENT:
+        raise ValueError(
+            f"{name} must be at most {MAX_CURRENT:g} m/s, got {tuple(float(x) for x in v)!r} m/s"
+        )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,7 +48,7 @@ class CurrentField:
         v = np.asarray(self.velocity, dtype=float)
         if v.shape != (3,):
             raise ValueError(f"current velocity must be (vx, vy, vz) m/s, got {self.velocity!r}")
-        check_finite("current velocity", v)
+        _check_speed("current velocity", v)
         object.__setattr__(self, "velocity", tuple(float(x) for x in v))
         knots = []
         for knot in self.profile:
@@ -50,7 +63,7 @@ class CurrentField:
             if vel.shape != (3,):
                 raise ValueError(f"current profile velocity must be (vx, vy, vz) m/s, got {knot!r}")
             check_finite("current profile depth", depth)
-            check_finite("current profile velocity", vel)
+            _check_speed("current profile velocity", vel)
             knots.append((depth, tuple(float(x) for x in vel)))
         depths = [d for d, _ in knots]
         if any(b <= a for a, b in zip(depths, depths[1:])):

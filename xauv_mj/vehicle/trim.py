@@ -257,9 +257,18 @@ def trim_vector(trim: Trim) -> np.ndarray:
     return np.array([trim.roll, trim.pitch, trim.heading, *trim.fins, trim.thrust])
 
 
+# m/s: far beyond any speed the propeller's full thrust reaches (about 2 m/s, docs/six_dof.md); a
+# larger path speed is a mistake that the solver would only turn into overflowing loads.
+MAX_SPEED = 10.0
+
+
 def check_speed(speed) -> float:
-    """``speed`` (m/s) as a float if it is a finite positive number; else ValueError naming it."""
-    return check_positive("speed", speed, "m/s")
+    """``speed`` (m/s) as a float if it is a finite number in (0, :data:`MAX_SPEED`]; else
+    ValueError naming it."""
+    speed = check_positive("speed", speed, "m/s")
+    if speed > MAX_SPEED:
+        raise ValueError(f"speed must be at most {MAX_SPEED:g} m/s, got {speed!r} m/s")
+    return speed
 
 
 class _Equations:
