@@ -5,25 +5,25 @@ either its whole log or a :class:`~xauv_mj.experiments.measures.Measure` of it, 
 result in a folder as it finishes (one file per episode, named by it, holding its key and the
 code version: xauv_mj/experiments/cache.py). Rerun, it reads back what is stored and valid and
 runs only the rest (``resume``). :func:`map_unordered` is the one place that builds a pool: a
-``concurrent.futures.ProcessPoolExecutor`` (fresh interpreters) or a Dask cluster (``pip install
+``multiprocessing`` pool of fresh interpreters, terminated when the run stops, or a Dask cluster (``pip install
 ".[cluster]"``: an existing scheduler at ``scheduler``, e.g. ``tcp://host:8786``, or a
 ``LocalCluster`` of ``jobs`` single-threaded workers). Dask rather than Ray: pure-Python wheels
 of a few MB, a LocalCluster that starts in seconds on a 2-core machine and in CI, and a futures
-API with the meaning of concurrent.futures, so both backends share one loop.
+API (map, as_completed, cancel), so both backends are one loop over results as they finish.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
 import multiprocessing
 import numbers
 import os
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from xauv_mj.experiments import cache
+from xauv_mj.experiments import cache, progress, signals
 from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.files import ensure_writable_dir
 from xauv_mj.experiments.logs import EpisodeLog
@@ -69,16 +69,21 @@ def map_unordered(
         for item in items:
             yield function(item)
     else:
-        # spawn: a fresh interpreter per worker, no MuJoCo or GL state inherited through fork.
-        context = multiprocessing.get_context("spawn")
-        pool = concurrent.futures.ProcessPoolExecutor(min(jobs, len(items)), mp_context=context)
-        try:
-            futures = [pool.submit(function, item) for item in items]
-            for future in concurrent.futures.as_completed(futures):
-                yield future.result()
-        finally:
-            # Interrupted (or done): drop the queued items instead of waiting for them all.
-            pool.shutdown(wait=False, cancel_futures=True)
+        yield from _processes(function, items, jobs)
+
+
+def _processes(function, items: Sequence[Any], jobs: int) -> Iterator[Any]:
+    """``function`` over ``items`` on a pool of fresh interpreters (spawn: no MuJoCo or GL state
+    inherited through fork) that ends with the loop: stopped or finished, the workers are
+    terminated at once (queued items are dropped; what was kept is kept), and a worker ends by
+    itself if this process dies (xauv_mj/experiments/signals.py)."""
+    context = multiprocessing.get_context("spawn")
+    pool = context.Pool(min(jobs, len(items)), initializer=signals.worker_started, initargs=(os.getpid(),))
+    try:
+        yield from pool.imap_unordered(function, items, chunksize=1)
+    finally:
+        pool.terminate()
+        pool.join()
 
 
 def _dask(function, items, jobs: int, scheduler: str | None) -> Iterator[Any]:
@@ -96,15 +101,29 @@ def _dask(function, items, jobs: int, scheduler: str | None) -> Iterator[Any]:
             silence_logs=40,
         )
     client = Client(cluster if cluster is not None else scheduler)
+    futures = []
     try:
+        _await_workers(client, scheduler)
         futures = client.map(function, items, pure=False)
         for future in as_completed(futures):
             yield future.result()
             future.release()
     finally:
+        client.cancel(futures)  # stopped: the queued items are dropped; what was kept is kept
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _await_workers(client, scheduler: str | None, every: float = progress.LINE_SECONDS) -> None:
+    """Wait for the cluster to have a worker, saying every ``every`` s that it has none."""
+    while True:
+        try:
+            client.wait_for_workers(1, timeout=every)
+            return
+        except TimeoutError:  # distributed's WorkerStartTimeoutError is one
+            where = scheduler or "the local cluster"
+            print(f"xauv: waiting for a Dask worker at {where}", file=sys.stderr, flush=True)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -230,8 +249,10 @@ def execute(
             if on_result is not None:
                 on_result(results[e.name])
 
-    def keep(e: Episode, value: Any) -> None:
-        path = store.save(e, value) if store is not None else None
+    def keep(e: Episode, value: Any, path: Path | None = None) -> None:
+        if store is not None and path is None:
+            with signals.held():  # a finished result is written whole, whatever signal comes
+                path = store.save(e, value)
         results[e.name] = Result(e, value, path, False)
         if on_result is not None:
             on_result(results[e.name])
@@ -243,51 +264,55 @@ def execute(
     return [results[e.name] for e in episodes]
 
 
-def _bar(total: int, desc: str, unit: str):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit=unit, leave=False, dynamic_ncols=True)
-
-
-def _in_process(todo, measure, store, progress: bool, video, keep) -> None:
+def _in_process(todo, measure, store, show: bool, video, keep) -> None:
     """Run ``todo`` one after another in this process (partial logs kept, a step bar for one)."""
-    episodes_bar = _bar(len(todo), "episodes", "ep") if progress and len(todo) > 1 else None
+    bar = progress.bar(len(todo), "episodes", "ep") if show and len(todo) > 1 else None
     try:
         for e in todo:
-            keep(e, _run_here(e, measure, store, progress and len(todo) == 1, video))
-            if episodes_bar is not None:
-                episodes_bar.update()
+            _run_here(e, measure, store, show and len(todo) == 1, video, keep)
+            if bar is not None:
+                bar.update()
     finally:
-        if episodes_bar is not None:
-            episodes_bar.close()
+        if bar is not None:
+            bar.close()
 
 
-def _run_here(e: Episode, measure, store, step_bar: bool, video) -> Any:
-    """One episode in this process: its log (partial rows kept on an interruption) or its measure."""
+def _run_here(e: Episode, measure, store, step_bar: bool, video, keep) -> None:
+    """One episode in this process: its measure, or its log, kept the moment its last step is
+    done (the statistics and the file with the stop signals held) and its rows kept as
+    ``<name>.partial.npz`` where it is interrupted or fails before."""
     if measure is not None:
-        return _work((e, measure, "record"))
-    partial = None
+        keep(e, _work((e, measure, "record")))
+        return
+    on_partial = on_log = None
     if store is not None:
 
-        def partial(log: EpisodeLog) -> None:
+        def on_partial(log: EpisodeLog) -> None:
             log.save(store.partial_path(e))
 
+        def on_log(log: EpisodeLog) -> None:
+            keep(e, log, store.save(e, log))
+
     film = None if video is None else (video, store.folder / f"{e.name}.mp4")
-    return simulate(e, record="log", video=film, progress=step_bar, on_partial=partial).log
+    outcome = simulate(e, record="log", video=film, progress=step_bar, on_partial=on_partial, on_log=on_log)
+    if store is None:
+        keep(e, outcome.log)
 
 
-def _in_pool(todo, measure, jobs, backend, scheduler, progress: bool, keep) -> None:
+def _in_pool(todo, measure, jobs, backend, scheduler, show: bool, keep) -> None:
     """Run ``todo`` on a pool; each result kept as it arrives."""
-    bar = _bar(len(todo), "episodes", "ep") if progress and todo else None
+    bar = progress.bar(len(todo), "episodes", "ep") if show and todo else None
     errors = "raise" if measure is None else "record"
     by_name = {e.name: e for e in todo}
+    items = [(e, measure, errors) for e in todo]
+    results = map_unordered(_named, items, jobs=jobs, backend=backend, scheduler=scheduler)
     try:
-        items = [(e, measure, errors) for e in todo]
-        for name, value in map_unordered(_named, items, jobs=jobs, backend=backend, scheduler=scheduler):
+        for name, value in results:
             keep(by_name[name], value)
             if bar is not None:
                 bar.update()
     finally:
+        results.close()  # the pool ends here, not whenever the generator is collected
         if bar is not None:
             bar.close()
 

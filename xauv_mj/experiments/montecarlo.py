@@ -84,11 +84,13 @@ def run(
     backend: str = "local",
     scheduler: str | None = None,
     on_row: Callable[[dict[str, Any]], None] | None = None,
+    progress: bool = False,
 ) -> list[dict[str, Any]]:
     """The rows of ``episodes``: those stored in ``out`` read back, the rest run on ``backend``.
 
     Rows are stored as each episode finishes, so an interrupted run keeps its finished episodes and
-    the next run does only the rest. ``on_row`` is called with each new row (progress).
+    the next run does only the rest. ``on_row`` is called with each new row; ``progress`` shows
+    the episodes done on stderr (a bar on a terminal, a line every 10 s elsewhere).
     """
     folder = ensure_writable_dir(Path(ensure_writable_dir(out)) / EPISODE_DIR)
 
@@ -104,6 +106,7 @@ def run(
         backend=backend,
         scheduler=scheduler,
         on_result=new_row,
+        progress=progress,
     )
     return [r.value for r in results]
 
@@ -155,21 +158,22 @@ def _cli(args) -> int:
     out = Path(args.out if args.out is not None else Path(DEFAULT_OUT) / args.task)
     done = stored(out, episodes)
     print(
-        f"{len(episodes)} episodes, {done} already in {out}; running {len(episodes) - done} on {args.backend}"
+        f"{len(episodes)} episodes, {done} already in {out}; running {len(episodes) - done} on {args.backend}",
+        flush=True,
     )
-    count = [done]
 
-    def progress(row):
-        count[0] += 1
+    def failures(row):
         if row["status"] != "ok":
+            first = row["message"].splitlines()[0][:200]
             print(
-                f"  {row['status']}: seed {row['seed']} {row['policy']} {row['plant']}: {row['message'][:200]}"
+                f"  {row['status']}: seed {row['seed']} {row['policy']} {row['plant']}: {first}", flush=True
             )
-        if count[0] % max(1, len(episodes) // 10) == 0 or count[0] == len(episodes):
-            print(f"  {count[0]}/{len(episodes)} done")
 
     start = time.perf_counter()
-    rows = run(episodes, out, jobs=args.jobs, backend=args.backend, scheduler=args.scheduler, on_row=progress)
+    kwargs = dict(
+        jobs=args.jobs, backend=args.backend, scheduler=args.scheduler, on_row=failures, progress=True
+    )
+    rows = run(episodes, out, **kwargs)
     wall = time.perf_counter() - start
     paths = mc_summary.write_outputs(out, rows)
     paths.update(write_figures(out, rows))

@@ -97,7 +97,7 @@ def run_conditions(
         rows = montecarlo.run(episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler)
         mc_summary.write_outputs(out / c.folder, rows)
         write_figures(out / FIGURES, rows, prefix=f"{c.folder}_")
-        print(f"{c.name}: {len(rows)} episodes ({time.perf_counter() - start:.0f} s)")
+        print(f"{c.name}: {len(rows)} episodes ({time.perf_counter() - start:.0f} s)", flush=True)
         results[c.name] = rows
     return results
 

@@ -28,6 +28,7 @@ import numpy as np
 
 from xauv_mj import tasks
 from xauv_mj.errors import DivergenceError
+from xauv_mj.experiments import signals
 from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.logs import EpisodeLog, EpisodeRecorder, episode_rows
 from xauv_mj.tasks.base import position_error, tracking_error
@@ -191,6 +192,7 @@ def simulate(
     video: Any = None,
     progress: Any = None,
     on_partial: Callable[[EpisodeLog], None] | None = None,
+    on_log: Callable[[EpisodeLog], None] | None = None,
 ) -> Outcome:
     """Build ``episode`` and run it, keeping ``record`` (:data:`RECORDS`).
 
@@ -198,7 +200,9 @@ def simulate(
     (the Monte Carlo's rows), "raise" raises it. ``video`` is (VideoOptions, path): the log's
     episode filmed into an MP4; ``progress`` True shows a bar of the steps on stderr;
     ``on_partial(log)`` receives the rows a log had when the episode was interrupted or failed,
-    before the exception goes on.
+    before the exception goes on, and ``on_log(log)`` the finished log: both with the stop signals
+    held (xauv_mj/experiments/signals.py), so what they write is whole and a signal that comes
+    meanwhile stops the run after it.
     """
     if record not in RECORDS or errors not in ("raise", "record"):
         raise ValueError(
@@ -212,6 +216,10 @@ def simulate(
             log, tracking = None, run_tracking(env, policy)
         else:
             log, tracking = _logged(env, policy, info, video, progress, on_partial), None
+            with signals.held():
+                _finish(log, info, time.perf_counter() - start, env.task)
+                if on_log is not None:
+                    on_log(log)
     except Exception as exc:
         if errors == "raise":
             raise
@@ -223,8 +231,6 @@ def simulate(
             episode, info["flown"], status, message, None, None, env.task, policy, time.perf_counter() - start
         )
     wall = time.perf_counter() - start
-    if log is not None:
-        _finish(log, info, wall, env.task)
     return Outcome(episode, info["flown"], "ok", "", log, tracking, env.task, policy, wall)
 
 
@@ -249,7 +255,8 @@ def _logged(env, policy, info, video, progress, on_partial) -> EpisodeLog:
     except BaseException as exc:
         if on_partial is not None and recorder.n > 0:
             partial = {**info, "complete": False, "error": f"{type(exc).__name__}: {exc}"}
-            on_partial(EpisodeLog(recorder.arrays(), partial))
+            with signals.held():  # a second signal must not cut the partial log short
+                on_partial(EpisodeLog(recorder.arrays(), partial))
         raise
     finally:
         if recording is not None:
