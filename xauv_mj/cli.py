@@ -138,7 +138,9 @@ def _add_run(sub) -> None:
     p.set_defaults(func=_cmd_run)
 
 
-def _fmt_cm(v: float) -> str:
+def _fmt_cm(v: float | None) -> str:
+    if v is None:
+        return "-"  # a vertical-plane plant has no lateral deviation
     return "n/a" if not math.isfinite(v) else f"{100.0 * v:.2f}"
 
 
@@ -189,8 +191,8 @@ def _row(episode: Episode, log) -> dict:
         "task": label,
         "plant": episode.plant,
         "policy": policy,
-        **{k: s.get(k, 0.0) for k in ("AVE", "MAX", "STDEV", "AVE_y")},
-        "final": float(log["error"][-1]),
+        **{k: s.get(k) for k in ("AVE", "MAX", "STDEV", "AVE_y")},
+        "final": s["final_error"],
         "reason": meta["flown"]["reason"],
         "wall_time": meta["wall_time"],
         "real_time_factor": meta["real_time_factor"],

@@ -8,17 +8,18 @@ follows under its own name. The column names are the log format: readers of save
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import os
+import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from xauv_mj.experiments.files import atomic_write_bytes
+from xauv_mj.experiments.files import atomic_path
+from xauv_mj.experiments.spill import SpilledColumns
 from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 BASE_COLUMNS = (
@@ -61,30 +62,62 @@ def steady_state_statistics(
     error; ``_y`` only where the log has the lateral deviation (``e_y``, or the 6-DOF log's ``y``).
     With no samples in the window every value is NaN and ``samples`` is 0.
     """
-    t = np.asarray(log["t"])
-    sel = t >= t_start - 1e-9  # the window includes the sample at t_start despite rounding of k dt
-    n = int(np.count_nonzero(sel))
-    out: dict[str, float] = {"t_start": float(t_start), "samples": float(n)}
-    series = {"": log["error"], "_x": log["e_x"], "_z": log["e_z"]}
-    lateral = log["e_y"] if "e_y" in log else log.get("y")
+    series = {"": "error", "_x": "e_x", "_z": "e_z"}
+    lateral = "e_y" if "e_y" in log else "y" if "y" in log else None
     if lateral is not None:
         series["_y"] = lateral
-    for suffix, signal in series.items():
-        e = np.asarray(signal)[sel]
-        if n == 0:
-            out["AVE" + suffix] = out["MAX" + suffix] = out["STDEV" + suffix] = math.nan
-            continue
-        out["AVE" + suffix] = float(np.abs(e).mean())
-        out["MAX" + suffix] = float(np.abs(e).max())
-        out["STDEV" + suffix] = float(e.std())
+    names = ["t", *series.values()]
+    # Two passes over the rows, a chunk at a time (one chunk for a log in memory: numpy's mean and
+    # std exactly): the counts, sums and maxima, then the squared deviations from the means.
+    n, total, signed, top, final = (
+        0,
+        dict.fromkeys(series, 0.0),
+        dict.fromkeys(series, 0.0),
+        dict.fromkeys(series, -math.inf),
+        math.nan,
+    )
+    for chunk in _chunks(log, names):
+        sel = (
+            chunk["t"] >= t_start - 1e-9
+        )  # the window includes the sample at t_start despite rounding of k dt
+        n += int(np.count_nonzero(sel))
+        final = float(chunk["error"][-1]) if len(chunk["error"]) else final
+        for suffix, name in series.items():
+            e = chunk[name][sel]
+            total[suffix] += np.abs(e).sum()
+            signed[suffix] += e.sum()
+            top[suffix] = max(top[suffix], float(np.abs(e).max())) if e.size else top[suffix]
+    out: dict[str, float] = {"t_start": float(t_start), "samples": float(n), "final_error": final}
+    if n == 0:
+        return {**out, **{f"{s}{k}": math.nan for k in series for s in ("AVE", "MAX", "STDEV")}}
+    squares = dict.fromkeys(series, 0.0)
+    for chunk in _chunks(log, names):
+        sel = chunk["t"] >= t_start - 1e-9
+        for suffix, name in series.items():
+            squares[suffix] += np.square(chunk[name][sel] - signed[suffix] / n).sum()
+    for suffix in series:
+        out["AVE" + suffix] = float(total[suffix] / n)
+        out["MAX" + suffix] = top[suffix]
+        out["STDEV" + suffix] = float(np.sqrt(squares[suffix] / n))
     return out
+
+
+def _chunks(log: Mapping[str, np.ndarray], names: Sequence[str]):
+    """The columns ``names`` of ``log`` a chunk of rows at a time: one chunk for a log in memory,
+    the files' chunks for a long log kept on disk (xauv_mj/experiments/spill.py)."""
+    data = log.data if isinstance(log, EpisodeLog) else log
+    if isinstance(data, SpilledColumns):
+        yield from data.chunks(names)
+    else:
+        yield {name: np.asarray(log[name]) for name in names}
 
 
 class EpisodeLog(Mapping[str, np.ndarray]):
     """Named arrays of one episode (one row per control step) and its metadata."""
 
     def __init__(self, data: Mapping[str, np.ndarray], meta: Mapping[str, Any] | None = None):
-        self.data = dict(data)
+        # a long log's columns stay on disk (SpilledColumns), read back on request
+        self.data = data if isinstance(data, SpilledColumns) else dict(data)
         self.meta = dict(meta or {})
 
     def __getitem__(self, key: str) -> np.ndarray:
@@ -98,7 +131,7 @@ class EpisodeLog(Mapping[str, np.ndarray]):
 
     @property
     def n_steps(self) -> int:
-        return int(len(self.data["t"]))
+        return self.data.n if isinstance(self.data, SpilledColumns) else int(len(self.data["t"]))
 
     def statistics(self, t_start: float | None = None) -> dict[str, float]:
         """:func:`steady_state_statistics` from ``t_start`` (default: the scenario's window start)."""
@@ -111,10 +144,17 @@ class EpisodeLog(Mapping[str, np.ndarray]):
 
         ``compress=False`` for a cache that the main process writes while workers run: floats
         barely compress, and the main process's time is the workers' wait (docs/benchmarks.md)."""
-        buf = io.BytesIO()
-        save = np.savez_compressed if compress else np.savez
-        save(buf, meta=np.array(json.dumps(self.meta, default=_json_default)), **self.data)
-        return atomic_write_bytes(path, buf.getvalue())
+        meta = np.array(json.dumps(self.meta, default=_json_default))
+        with atomic_path(path) as tmp:
+            if isinstance(self.data, SpilledColumns):  # streamed from the files: memory stays bounded
+                mode = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
+                with zipfile.ZipFile(tmp, "w", compression=mode, allowZip64=True) as archive:
+                    with archive.open("meta.npy", "w") as member:
+                        np.lib.format.write_array(member, meta)
+                    self.data.write_npz(archive)
+            else:
+                (np.savez_compressed if compress else np.savez)(tmp, meta=meta, **self.data)
+        return Path(path)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> EpisodeLog:
@@ -134,14 +174,18 @@ def _json_default(v):
 
 
 class EpisodeRecorder:
-    """Per-step storage of a log's rows, grown by half (at least :attr:`CHUNK` rows) when full.
+    """Per-step storage of a log's rows: in memory, grown by half (at least :attr:`CHUNK` rows)
+    when full, up to :attr:`SPILL_ROWS` rows; beyond, the rows go to files on disk a block at a
+    time (:class:`~xauv_mj.experiments.spill.SpilledColumns`).
 
-    Memory follows the steps actually recorded, not the horizon: a 1e6 s horizon interrupted after
-    a minute holds a few thousand rows. The controller's diagnostics are named floats; the names of
-    the first row become columns.
+    Memory follows the steps actually recorded, not the horizon, and stays bounded whatever the
+    duration: a 1e6 s horizon interrupted after a minute holds a few thousand rows, and hours of
+    simulated time hold :attr:`SPILL_ROWS` in memory. The controller's diagnostics are named
+    floats; the names of the first row become columns.
     """
 
     CHUNK = 4096  # rows (1-2 MB with the diagnostics): 82 s of simulated time at 20 ms per step
+    SPILL_ROWS = 1 << 15  # rows (10-20 MB): beyond 655 s of simulated time they go to disk
 
     def __init__(self, n_max: int, free: bool):
         self.columns = BASE_COLUMNS + (FREE_COLUMNS if free else ())
@@ -149,16 +193,34 @@ class EpisodeRecorder:
         self._rows = np.full((n_max, len(self.columns) + 8), np.nan)  # then fins (4) and fins_cmd (4)
         self._diag_names: tuple[str, ...] = ()
         self._diag = np.full((n_max, 0), np.nan)
-        self.n = 0
+        self._held = 0  # rows in memory
+        self._spilled: SpilledColumns | None = None
+
+    @property
+    def n(self) -> int:
+        """Rows recorded."""
+        return self._held + (self._spilled.n if self._spilled is not None else 0)
 
     @property
     def n_max(self) -> int:
         return self._rows.shape[0]
 
     def _grow(self) -> None:
+        if self.n_max >= self.SPILL_ROWS:
+            self._spill()
+            return
         extra = max(self.CHUNK, self.n_max // 2)  # amortized O(1) per row for hours of simulated time
         self._rows = np.vstack([self._rows, np.full((extra, self._rows.shape[1]), np.nan)])
         self._diag = np.vstack([self._diag, np.full((extra, self._diag.shape[1]), np.nan)])
+
+    def _spill(self) -> None:
+        """Move the rows in memory to the files on disk."""
+        if self._spilled is None:
+            shapes = dict.fromkeys(self.columns, ()) | {"fins": (4,), "fins_cmd": (4,)}
+            self._spilled = SpilledColumns(shapes | dict.fromkeys(self._diag_names, ()))
+        if self._held:
+            self._spilled.append(self._held_columns())
+        self._held = 0
 
     def record(
         self,
@@ -171,9 +233,9 @@ class EpisodeRecorder:
         nc = len(self.columns)
         if len(row) != nc:
             raise ValueError(f"a log row has {len(row)} values, expected {nc} ({self.columns}): {row!r}")
-        if self.n >= self.n_max:
+        if self._held >= self.n_max:
             self._grow()
-        k = self.n
+        k = self._held
         self._rows[k, :nc] = row
         self._rows[k, nc : nc + 4] = fins
         self._rows[k, nc + 4 :] = fins_cmd
@@ -186,14 +248,21 @@ class EpisodeRecorder:
                     f"the diagnostics changed names: {list(diag)}, expected {list(self._diag_names)}"
                 )
             self._diag[k] = list(diag.values())
-        self.n += 1
+        self._held += 1
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """The recorded rows as named columns (copies)."""
-        n, nc = self.n, len(self.columns)
-        out = {name: self._rows[:n, i].copy() for i, name in enumerate(self.columns)}
-        out["fins"] = self._rows[:n, nc : nc + 4].copy()
-        out["fins_cmd"] = self._rows[:n, nc + 4 : nc + 8].copy()
+    def _held_columns(self) -> dict[str, np.ndarray]:
+        """The rows in memory as named columns (views)."""
+        n, nc = self._held, len(self.columns)
+        out = {name: self._rows[:n, i] for i, name in enumerate(self.columns)}
+        out["fins"] = self._rows[:n, nc : nc + 4]
+        out["fins_cmd"] = self._rows[:n, nc + 4 : nc + 8]
         for i, name in enumerate(self._diag_names):
-            out.setdefault(name, self._diag[:n, i].copy())
+            out.setdefault(name, self._diag[:n, i])
         return out
+
+    def arrays(self) -> Mapping[str, np.ndarray]:
+        """The recorded rows as named columns: copies, or the files on disk of a long log."""
+        if self._spilled is not None:
+            self._spill()
+            return self._spilled
+        return {name: values.copy() for name, values in self._held_columns().items()}

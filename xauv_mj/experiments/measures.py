@@ -70,10 +70,12 @@ def tracking_numbers(arrays: Mapping[str, np.ndarray], steady_start: float) -> d
     stats = steady_state_statistics(arrays, steady_start)
     t, error = arrays["t"], arrays["error"]
     steady = t >= steady_start - 1e-9
-    out = {k: stats[k] for k in ("AVE", "MAX", "STDEV", "samples", "AVE_x", "AVE_y", "AVE_z", "MAX_y")}
+    out = {
+        k: stats[k]
+        for k in ("AVE", "MAX", "STDEV", "samples", "AVE_x", "AVE_y", "AVE_z", "MAX_y", "final_error")
+    }
     vertical = np.hypot(arrays["e_x"], arrays["e_z"])
     out["AVE_vertical"] = _window_mean(vertical, steady)
-    out["final_error"] = float(error[-1])
     out["AVE_150"] = _window_mean(error, steady & (t <= PAPER_HORIZON + 1e-9))
     out["AVE_last_150"] = _window_mean(error, t >= t[-1] - PAPER_HORIZON - 1e-9)
     return out
