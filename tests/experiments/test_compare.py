@@ -10,7 +10,9 @@ from xauv_mj import cli
 from xauv_mj.experiments import compare, ghosts, render
 from xauv_mj.experiments.episode import Episode
 
-_SIZE = dict(width=320, height=240)  # pixels: the hull spans ~60 px at the follow camera's 5.5 m
+# pixels: the text panel takes the frame's upper half, the follow camera frames the vehicles below
+# it from 6.5 m, where the hull and propeller span ~74 px (58 px/m)
+_SIZE = dict(width=320, height=300)
 
 
 def _log(n=3, dt=0.02, x=0.0, z=10.0, theta=0.0, **extra):
@@ -142,8 +144,8 @@ def test_ghost_in_the_frame_sits_at_its_logged_pose():
         rows, cols = np.nonzero(mask)
         assert mask.sum() > 300  # the whole ghost hull, not a few noisy pixels
         col, row = video.project(_hull_centre(video, "paper"))
-        # The silhouette's centroid against the projected centre of the hull mesh, at 54 px/m: the
-        # fins, the propeller and the tapering tail pull the centroid aft by 4.7-5.3 px (9 cm) at
+        # The silhouette's centroid against the projected centre of the hull mesh, at 58 px/m: the
+        # fins, the propeller and the tapering tail pull the centroid aft by about 9 cm (5 px) at
         # every pose tried (pitch -0.2..0.15 rad), hence 7 px along the hull; across it 1.1 px at most.
         assert abs(cols.mean() - col) < 7.0 and abs(rows.mean() - row) < 2.0
         # The changed pixels turn toward the ghost's colour (magenta: more red and blue, less green).
@@ -213,8 +215,8 @@ def test_a_6dof_ghost_takes_its_heading_from_the_log():
         cols = np.flatnonzero(mask.any(axis=0))
         return cols.max() - cols.min()
 
-    # Side on: 1.6 m of hull and propeller (71 px here). End on: the fins' span and the hull's
-    # length seen in perspective, 27 px. A heading the ghost ignored would give equal widths.
+    # Side on: 1.6 m of hull and propeller (74 px here). End on: the fins' span and the hull's
+    # length seen in perspective, 25 px. A heading the ghost ignored would give equal widths.
     along, across = width(0.0), width(math.pi / 2)
     assert along > 60 and across < 0.5 * along
 

@@ -19,19 +19,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from xauv_mj.experiments import progress
+from xauv_mj.experiments.palette import plant_colour
 from xauv_mj.experiments.render import SceneRenderer, VideoFile, VideoOptions, world_point
 from xauv_mj.vehicle import frames
 from xauv_mj.vehicle.physics import FIN_NAMES, build_spec
 
 MUJOCO_PLANTS = ("mujoco", "mujoco-6dof")  # plants whose vehicle is a MuJoCo body: one of them is solid
-# One colour per plant (rgb): its trail, its ghost and its curve in the inset. The solid vehicle
-# keeps the model's yellow hull; the desired path is green (render.py).
-PLANT_COLOURS = {
-    "mujoco": ((1.0, 0.45, 0.1), "orange"),
-    "mujoco-6dof": ((0.35, 0.9, 1.0), "cyan"),
-    "paper": ((1.0, 0.25, 0.85), "magenta"),
-}
-_OTHER_COLOURS = (((1.0, 1.0, 1.0), "white"), ((0.7, 0.7, 0.2), "olive"), ((0.6, 0.4, 1.0), "violet"))
+# Each plant's colour (xauv_mj/experiments/palette.py) is its trail, its ghost and its curve in the
+# inset; the solid vehicle keeps the model's yellow hull, the desired path is green (render.py).
 GHOST_ALPHA = 0.45  # opacity of a ghost hull: the solid vehicle and the water show through it
 _GHOST_EMISSION = 0.35  # ghosts glow a little so they read against the dark water
 _REFERENCE_RGBA = (0.2, 1.0, 0.3, 1.0)  # desired path: green, as in every video of the project
@@ -41,16 +37,13 @@ _TRAIL_POINTS = 150  # points of each trail at most (the side view: one every me
 _HULL_HALF_LENGTH = 0.9  # (Meters) half the vehicle's length with the propeller: room kept around each
 _FOLLOW_MIN_DISTANCE = 5.5  # (Meters) the follow camera's nearest distance, as render.py's follow camera
 _FRAME_MARGIN = 1.1  # the follow camera's view is this much wider than the vehicles' spread
-_VIEW_FRACTION = 0.62  # the vehicles are framed in this lower part of the frame's height
+_TEXT_LINE = 34  # (pixels) a line of the text panel at the context's 150 % font (render.py)
+_TEXT_MARGIN = 16  # (pixels) between the text panel and the highest vehicle
 _ZOOM_RATE = 0.15  # fraction of the way to the wanted distance the follow camera moves per frame
 CAMERAS = ("follow", "side")
 _STAFF_Y = 0.8  # (Meters) world y of the depth staffs of models/scene.xml
 _DEPTH_LABELS = (5.0, 10.0, 15.0, 20.0, 25.0)  # (Meters) depths labelled beside the staffs
-
-
-def plant_colour(plant: str, index: int = 0) -> tuple[tuple[float, float, float], str]:
-    """(rgb, name) of ``plant``'s colour in comparison videos (a spare one by ``index`` for other names)."""
-    return PLANT_COLOURS.get(plant, _OTHER_COLOURS[index % len(_OTHER_COLOURS)])
+_LABEL_CLEARANCE = 0.08  # fraction of the frame's height kept free between a depth label and the text
 
 
 def solid_plant(plants: Sequence[str]) -> str:
@@ -154,6 +147,9 @@ class ComparisonVideo:
             self.model, self.data, options.width, options.height, "follow", extra, options.samples
         )
         self._distance = _FOLLOW_MIN_DISTANCE
+        # the vehicles are framed in the frame's height below the text panel (its lines and a margin)
+        panel = len(self._overlay(0)[0].split("\n")) * _TEXT_LINE + _TEXT_MARGIN
+        self.view_fraction = max(0.3, 1.0 - panel / options.height)
         self._figure = _error_figure(self.plants, self.rgb, self.duration)
         self._side = self._side_view() if options.camera == "side" else None
         if self._side is not None:
@@ -167,23 +163,29 @@ class ComparisonVideo:
     def _side_view(self) -> tuple[np.ndarray, float]:
         """(look-at point, distance) of a fixed camera that holds every plant's whole path and the reference."""
         pts = np.concatenate([pose.positions for pose in self.poses.values()] + [self._reference(None)])
-        return self._fit(pts, minimum=_FOLLOW_MIN_DISTANCE)
+        centre, distance = self._fit(pts, minimum=_FOLLOW_MIN_DISTANCE)
+        return self._lifted(centre, distance), distance
 
     def _fit(self, points: np.ndarray, minimum: float) -> tuple[np.ndarray, float]:
-        """(look-at point, distance) at which a camera from starboard holds ``points`` with margin
-        in the lower :data:`_VIEW_FRACTION` of the frame, below the text and the inset."""
+        """(the points' centre, distance) at which a camera from starboard holds ``points`` with
+        margin in the lower ``view_fraction`` of the frame, below the text and the inset, once
+        it looks at the centre :meth:`_lifted`."""
         lo, hi = points.min(axis=0), points.max(axis=0)
         centre = 0.5 * (lo + hi)
         half_x = 0.5 * (hi[0] - lo[0]) + _HULL_HALF_LENGTH
         half_z = 0.5 * (hi[2] - lo[2]) + _HULL_HALF_LENGTH
         tan_v = math.tan(math.radians(0.5 * float(self.model.vis.global_.fovy)))
         aspect = self.options.width / self.options.height
-        needed = _FRAME_MARGIN * max(half_z / (_VIEW_FRACTION * tan_v), half_x / (tan_v * aspect))
+        needed = _FRAME_MARGIN * max(half_z / (self.view_fraction * tan_v), half_x / (tan_v * aspect))
         # A vehicle off the plane toward the camera is nearer than the look-at point: step back by it.
         distance = max(minimum, needed + 0.5 * (hi[1] - lo[1]))
-        # Aim above the points' centre so that they sit in the middle of the frame's lower part.
-        centre[2] += (1.0 - _VIEW_FRACTION) * distance * tan_v
         return centre, distance
+
+    def _lifted(self, centre: np.ndarray, distance: float) -> np.ndarray:
+        """The look-at point above ``centre`` that puts it in the middle of the frame's lower part
+        (below the text and the inset) seen from ``distance``."""
+        tan_v = math.tan(math.radians(0.5 * float(self.model.vis.global_.fovy)))
+        return centre + np.array([0.0, 0.0, (1.0 - self.view_fraction) * distance * tan_v])
 
     def _reference(self, k: int | None) -> np.ndarray:
         """World points of the desired path: all of it (k None) or its rows within the window of row k."""
@@ -212,6 +214,9 @@ class ComparisonVideo:
             else:
                 self._distance += _ZOOM_RATE * (wanted - self._distance)
             distance = self._distance
+            # lifted for the distance flown, not the one wanted: while the camera zooms back in a
+            # vehicle would otherwise drift up under the text panel
+            centre = self._lifted(centre, distance)
         self.renderer.look_at(centre, distance)
         tan_v = math.tan(math.radians(0.5 * float(self.model.vis.global_.fovy)))
         # At the look-at plane, with room for the parts of a trail nearer the camera (wider there).
@@ -245,7 +250,8 @@ class ComparisonVideo:
             math.radians(0.5 * float(self.model.vis.global_.fovy))
         )
         half_width = half_height * self.options.width / self.options.height
-        top = lookat[2] + half_height * (2.0 * _VIEW_FRACTION - 1.0)  # below the text and the inset
+        # below the text and the inset, a label's height clear of the text panel's last line
+        top = lookat[2] + half_height * (2.0 * (self.view_fraction - _LABEL_CLEARANCE) - 1.0)
         for depth in _DEPTH_LABELS:
             if scene.ngeom >= scene.maxgeom:
                 return
@@ -332,12 +338,16 @@ class ComparisonVideo:
         """Render every frame into the MP4 at ``path`` (ValueError naming it if it cannot be written)."""
         o = self.options
         video = VideoFile(path, o.width, o.height, o.fps, o.crf)
+        bar = progress.bar(self.frame_count, Path(path).name, "frame")
         try:
             for i in range(self.frame_count):
                 video.add(self.render_frame(i))
+                bar.update()
         except BaseException:
             video.abort()
             raise
+        finally:
+            bar.close()
         return video.finish()
 
     def close(self) -> None:
@@ -362,7 +372,8 @@ def _error_figure(plants: Sequence[str], rgb: Mapping[str, Sequence[float]], dur
     fig.flg_extend = 0
     fig.range[0] = (0.0, max(duration, 1e-3))
     fig.range[1] = (-3.0, 1.0)  # log10 of the error in metres: 1 mm to 10 m
-    fig.gridsize[:] = (4, 5)  # ticks every 50 s of 150 s; every decade of error
+    fig.gridsize[:] = (3, 5)  # three time ticks (their labels run together with more), every decade of error
+    fig.xformat = "%.0f"
     for i, p in enumerate(plants):
         fig.linename[i] = p
         fig.linergb[i] = rgb[p]

@@ -88,6 +88,17 @@ def _shown_physics(env):
     return puppet.physics, lambda: puppet.pose(env.physics)
 
 
+def _show_text(handle, env, policy) -> None:
+    """The time, the position error and the policy flown, top left, as the videos show them (a
+    viewer of a MuJoCo without ``set_texts`` shows none)."""
+    set_texts = getattr(handle, "set_texts", None)
+    if set_texts is None:
+        return
+    error = env.task.position_error(env.physics)
+    right = f"{env.physics.time():7.2f} s\n{100.0 * error:7.1f} cm\n{policy.plan.policy}"
+    set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, "time\nerror\npolicy", right))
+
+
 def _aim_camera(cam: mujoco.MjvCamera, model: mujoco.MjModel) -> None:
     cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     cam.trackbodyid = model.body("hull").id
@@ -127,6 +138,7 @@ def view(episode: Episode, *, speed: float = 1.0, launch: Callable | None = None
                 timestep = env.step(action)
                 pose()
                 draw_path(handle.user_scn, _path_points(env.task.trajectory, env.physics.time()))
+                _show_text(handle, env, policy)
             handle.sync()
             steps += 1
             ahead = env.physics.time() / speed - (time.monotonic() - start)

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from xauv_mj.control.paper.controllers import CONTROLLERS
+from xauv_mj.experiments import palette
 from xauv_mj.experiments.files import atomic_path
 from xauv_mj.experiments.logs import steady_state_statistics
 from xauv_mj.experiments.reproduction.claims import effort
@@ -27,7 +28,7 @@ from xauv_mj.tasks.scenarios import Scenario
 Log = Mapping[str, np.ndarray]
 
 CONTROLLER_COLOURS = {"proposed": "#d62728", "pid": "#1f77b4", "smc": "#2ca02c"}
-PLANT_COLOURS = {"paper": "#444444", "mujoco": "#ff7f0e", "mujoco-6dof": "#9467bd"}
+PLANT_COLOURS = {plant: rgb for plant, (rgb, _) in palette.PLANT_COLOURS.items()}  # as the videos
 PLANT_LABELS = {"paper": "paper ODE", "mujoco": "MuJoCo planar", "mujoco-6dof": "MuJoCo 6-DOF"}
 CASE_COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 FIN_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
