@@ -13,7 +13,6 @@ Subcommands are built by the ``_add_*`` functions listed in ``_SUBCOMMANDS``; a 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import csv
 import dataclasses
 import importlib
@@ -22,24 +21,21 @@ import math
 import os
 import signal
 import sys
-import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from xauv_mj import tasks
 from xauv_mj.control import registry
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import arguments, compare, executor
+from xauv_mj.experiments import arguments, compare, executor, signals
 from xauv_mj.experiments.episode import Episode
-from xauv_mj.experiments.files import atomic_write_text
+from xauv_mj.experiments.files import atomic_write_text, default_output
 from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_SIGNAL_BASE = 128  # the shell's convention: a process ended by signal n exits 128 + n
 EXIT_BROKEN_PIPE = EXIT_SIGNAL_BASE + 13  # SIGPIPE (13 on Linux and macOS; Windows has no SIGPIPE)
-# Signals that end a run like Ctrl-C: a batch scheduler or `timeout` sends SIGTERM, a closed terminal SIGHUP.
-_STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
 _PLUGIN_MODULES = (
     "xauv_mj.experiments.reproduction",
     "xauv_mj.experiments.viewer",
@@ -48,40 +44,11 @@ _PLUGIN_MODULES = (
     "xauv_mj.experiments.montecarlo",
     "xauv_mj.experiments.real_conditions",
 )
-_DEFAULT_OUT = "renders"
+_DEFAULT_OUT = default_output()
 
 
 class UsageError(ValueError):
     """Bad input on the command line (exit code 2)."""
-
-
-class Stopped(KeyboardInterrupt):
-    """SIGTERM or SIGHUP, raised in the main thread like SIGINT's KeyboardInterrupt."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-@contextlib.contextmanager
-def _stop_signals_interrupt() -> Iterator[None]:
-    """For the block, SIGTERM and SIGHUP raise :class:`Stopped`; the previous handlers come back after.
-
-    Only the main thread can set handlers (``signal.signal``); elsewhere the block runs unchanged.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def stop(signum, frame):
-        raise Stopped(signum)
-
-    previous = {s: signal.signal(s, stop) for s in _STOP_SIGNALS}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -133,7 +100,7 @@ def _add_run(sub) -> None:
     p.add_argument(
         "--out", type=arguments.folder, default=_DEFAULT_OUT, help=f"output folder (default {_DEFAULT_OUT}/)"
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    arguments.add_progress_argument(p)
     arguments.add_video_arguments(p)
     p.set_defaults(func=_cmd_run)
 
@@ -292,7 +259,7 @@ def _add_demo(sub) -> None:
         help="simulated seconds (default 150; the comparison clip at most 60)",
     )
     p.add_argument("--no-video", action="store_true", help="skip the videos (plot only)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    arguments.add_progress_argument(p)
     arguments.add_video_arguments(p)
     p.set_defaults(func=_cmd_demo)
 
@@ -388,8 +355,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
-    with _stop_signals_interrupt():
-        return _run_command(args)
+    with signals.stopping():
+        try:
+            return _run_command(args)
+        except KeyboardInterrupt as e:  # a signal as the command returned
+            return _interrupted(e)
+
+
+def _interrupted(e: KeyboardInterrupt) -> int:
+    """The exit code of a run stopped by ``e`` (128 + its signal), said on stderr."""
+    signum = e.signum if isinstance(e, signals.Stopped) else signal.SIGINT
+    print(f"xauv: interrupted ({signal.Signals(signum).name}); finished results are kept", file=sys.stderr)
+    return EXIT_SIGNAL_BASE + signum
 
 
 def _run_command(args) -> int:
@@ -399,11 +376,7 @@ def _run_command(args) -> int:
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
     except KeyboardInterrupt as e:
-        signum = e.signum if isinstance(e, Stopped) else signal.SIGINT
-        print(
-            f"xauv: interrupted ({signal.Signals(signum).name}); finished results are kept", file=sys.stderr
-        )
-        return EXIT_SIGNAL_BASE + signum
+        return _interrupted(e)
     except BrokenPipeError:
         # Nobody reads stdout any more: point it at /dev/null so the interpreter's last flush is quiet.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

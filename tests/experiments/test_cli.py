@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from xauv_mj import cli
+from xauv_mj.experiments import signals
 from xauv_mj.experiments.logs import EpisodeLog
 
 
@@ -315,7 +316,7 @@ def test_main_restores_the_signal_handlers_it_found(tmp_path):
         parser = cli.build_parser()
         args = parser.parse_args(["list"])
         args.func = spy
-        with cli._stop_signals_interrupt():
+        with signals.stopping():
             assert cli._run_command(args) == 0
         assert all(h is not mine for h in seen.values())  # in force while the command ran
         assert cli.main(["list"]) == 0

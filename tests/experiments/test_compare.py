@@ -249,3 +249,68 @@ def test_a_plant_that_diverges_is_compared_up_to_its_divergence(tmp_path, monkey
     assert res.gap.time <= 0.5 + 1e-9  # over the rows both plants have (k dt rounds)
     video = next(f for f in res.files if f.endswith(".mp4"))
     assert len(render.read_video(video)) == options.frame_count(0.5)  # 0, 0.25, 0.5 s
+
+
+def _text_bottom(video, frame=0) -> int:
+    """The lowest pixel row of the text panel: light pixels the decoration adds in the left part
+    of the frame's upper part (the depth labels and lines lie lower or are not light)."""
+    full = video.render_frame(frame, ghosts=False).astype(int)
+    bare = video.render_frame(frame, ghosts=False, decor=False).astype(int)
+    text = (np.abs(full - bare).sum(axis=2) > 40) & (full.min(axis=2) > 150)
+    h, w = text.shape
+    return int(np.nonzero(text[: int(0.6 * h), : int(0.45 * w)].any(axis=1))[0].max())
+
+
+def test_a_vehicle_at_the_top_of_the_view_sits_below_the_text_panel():
+    # A small frame, where the panel takes more than half the height: the ghost 3 m above the solid.
+    logs = {"mujoco": _log(x=1.5, z=10.0), "paper": _log(x=-1.5, z=7.0)}
+    with ghosts.ComparisonVideo(logs, render.VideoOptions(width=320, height=240)) as video:
+        ghost, _ = _mask(video)
+        top = int(np.nonzero(ghost.any(axis=1))[0].min())
+        assert top > _text_bottom(video)  # 168 against 130 here
+
+
+@pytest.mark.parametrize("depth", [11.0, 12.0, 13.0])
+def test_depth_labels_stay_clear_of_the_text_panel(depth):
+    logs = {"mujoco": _log(x=1.5, z=depth), "paper": _log(x=-1.5, z=depth + 0.5)}
+    with ghosts.ComparisonVideo(logs, render.VideoOptions(width=320, height=240)) as video:
+        bottom = _text_bottom(video)
+        video.render_frame(0)  # the labels are in the scene of a decorated frame
+        scene = video.renderer.scene
+        rows = [
+            video.project(scene.geoms[i].pos)[1]
+            for i in range(scene.ngeom)
+            if scene.geoms[i].type == mujoco.mjtGeom.mjGEOM_LABEL
+        ]
+        # A label's text rises about a line (16 px at 320x240) above its anchor.
+        assert rows and min(rows) > bottom + 16
+
+
+def test_the_inset_has_three_whole_second_time_ticks():
+    with ghosts.ComparisonVideo({"mujoco": _log(), "paper": _log()}, render.VideoOptions(**_SIZE)) as video:
+        figure = video._figure
+        assert tuple(figure.gridsize) == (3, 5) and figure.xformat == "%.0f"  # "0 75 150", not "100150"
+
+
+def test_plots_and_videos_give_a_plant_one_colour(tmp_path, monkeypatch):
+    from xauv_mj.experiments import palette
+    from xauv_mj.experiments.reproduction import figures
+
+    seen = {}
+    monkeypatch.setattr(
+        figures, "trajectories", lambda path, logs, colours, title: seen.update(colours) or str(path)
+    )
+    monkeypatch.setattr(figures, "plant_overlay", lambda path, logs, title: str(path))
+    logs = {"mujoco": _log(), "mujoco-6dof": _log(y=0.0, roll=0.0, yaw=0.0), "paper": _log()}
+    compare._figures(logs, tmp_path, "x", "t")
+    with ghosts.ComparisonVideo(logs, render.VideoOptions(**_SIZE)) as video:
+        for plant in logs:
+            assert seen[plant] == video.rgb[plant] == palette.PLANT_COLOURS[plant][0]
+
+
+def test_writing_the_video_reports_its_frames_when_stderr_is_a_file(tmp_path, capsys):
+    options = render.VideoOptions(width=64, height=48, fps=10.0, speedup=1.0)
+    logs = {"mujoco": _log(n=51), "paper": _log(n=51)}  # 1 s: 11 frames at 10 per second
+    with ghosts.ComparisonVideo(logs, options) as video:
+        video.write(tmp_path / "ghosts.mp4")
+    assert "ghosts.mp4: 11/11 frame" in capsys.readouterr().err

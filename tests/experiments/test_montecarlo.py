@@ -153,7 +153,45 @@ def _not_a_row(store, episode, row):
     cache.save_json(store.path(episode), store.key(episode), store.version, dict(row, AVE="small"))
 
 
-@pytest.mark.parametrize("damage", [_not_json, _other_version, _other_key, _not_a_row])
+def _truncated(store, episode, row):
+    cache.save_json(store.path(episode), store.key(episode), store.version, row)
+    with open(store.path(episode), "r+b") as f:
+        f.truncate(40)  # a write cut short: `truncate -s 40`
+
+
+def _empty(store, episode, row):
+    store.path(episode).write_bytes(b"")
+
+
+def _an_empty_object(store, episode, row):
+    store.path(episode).write_text("{}")
+
+
+def _nan_error(store, episode, row):
+    assert row["samples"] > 0  # NaN is a row's value only where its window is empty
+    cache.save_json(store.path(episode), store.key(episode), store.version, dict(row, AVE=math.nan))
+
+
+def _seed_edited(store, episode, row):
+    """The row's seed changed by hand, its key left: it would count as the other seed's result."""
+    edited = dict(row, seed=row["seed"] + 1, episode=dict(row["episode"], seed=row["seed"] + 1))
+    cache.save_json(store.path(episode), store.key(episode), store.version, edited)
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        _not_json,
+        _other_version,
+        _other_key,
+        _not_a_row,
+        _truncated,
+        _empty,
+        _an_empty_object,
+        _nan_error,
+        _seed_edited,
+    ],
+)
 def test_a_bad_stored_row_is_recomputed_with_a_warning_naming_it(serial, tmp_path, damage, capsys):
     """Rows are cache entries: one written through the Store is read back, not run; one that does not
     decode, is for another code version or episode, or is no SUMMARY row is run again, with one
@@ -164,6 +202,7 @@ def test_a_bad_stored_row_is_recomputed_with_a_warning_naming_it(serial, tmp_pat
     store.save(episodes[0], rows[0])
     damage(store, episodes[1], rows[1])
     capsys.readouterr()
+    assert mc.stored(tmp_path, episodes) == 1  # counted as missing, and named once, when read to run
     new = []
     again = mc.run(episodes, tmp_path, on_row=new.append)
     err = capsys.readouterr().err

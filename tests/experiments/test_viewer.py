@@ -163,3 +163,27 @@ def test_viewer_opens_under_xvfb_and_shows_the_vehicle(tmp_path):
     finally:
         xvfb.terminate()
         xvfb.wait(timeout=10)
+
+
+def test_view_shows_the_time_the_error_and_the_policy_flown():
+    class Texts(_FakeHandle):
+        def __init__(self, model):
+            super().__init__(model)
+            self.texts = []
+
+        def set_texts(self, texts):  # mujoco.viewer.Handle.set_texts: (font, gridpos, left, right)
+            self.texts.append(texts)
+
+    handles = []
+
+    def launch(model, data, **kwargs):
+        handles.append(Texts(model))
+        return handles[-1]
+
+    viewer.view(Episode("nominal", "paper", duration=0.1), speed=1000.0, launch=launch)
+    (handle,) = handles
+    assert len(handle.texts) == 5  # one a control step
+    font, gridpos, left, right = handle.texts[-1]
+    assert gridpos == mujoco.mjtGridPos.mjGRID_TOPLEFT and left == "time\nerror\npolicy"
+    time_text, error_text, policy = right.split("\n")
+    assert time_text.strip() == "0.10 s" and error_text.strip().endswith("cm") and policy == "proposed"

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import ast
 import math
+import os
 from typing import Any
 
 from xauv_mj import tasks
@@ -205,13 +206,21 @@ def _add_task_options(p: argparse.ArgumentParser) -> None:
 
 
 def add_backend_arguments(p: argparse.ArgumentParser) -> None:
-    """Where a batch of episodes runs: ``--backend`` and ``--scheduler``."""
+    """Where and how a batch of episodes runs: ``--jobs``, ``--backend``, ``--scheduler`` and
+    ``--no-progress``."""
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument(
         "--backend", default="local", help="local (process pool) | dask (pip install '.[cluster]')"
     )
     p.add_argument(
         "--scheduler", default=None, help="dask: address of an existing scheduler (default: a local cluster)"
     )
+    add_progress_argument(p)
+
+
+def add_progress_argument(p: argparse.ArgumentParser) -> None:
+    """``--no-progress``: no bar on a terminal, no progress lines elsewhere."""
+    p.add_argument("--no-progress", action="store_true", help="no progress bar or progress lines")
 
 
 def _check_flags(args, options) -> None:

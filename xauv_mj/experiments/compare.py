@@ -22,12 +22,14 @@ import numpy as np
 from xauv_mj.errors import DivergenceError
 from xauv_mj.experiments import arguments, executor, ghosts
 from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.files import default_output
 from xauv_mj.experiments.logs import EpisodeLog
+from xauv_mj.experiments.palette import plant_colour
 from xauv_mj.experiments.render import VideoOptions
 from xauv_mj.tasks.scenarios import STEADY_STATE_START
 
 DEFAULT_PLANTS = ("mujoco", "paper", "mujoco-6dof")
-DEFAULT_OUT = "renders/compare"
+DEFAULT_OUT = default_output("compare")
 
 
 def check_episodes(episodes: Sequence[Episode]) -> tuple[Episode, ...]:
@@ -158,9 +160,9 @@ def _run_plant(episode: Episode, store, progress: bool) -> tuple[EpisodeLog, str
 
 
 def _figures(logs, out, stem: str, title: str) -> list[str]:
-    from xauv_mj.experiments.reproduction.figures import PLANT_COLOURS, plant_overlay, trajectories
+    from xauv_mj.experiments.reproduction.figures import plant_overlay, trajectories
 
-    colours = {p: PLANT_COLOURS.get(p, "black") for p in logs}
+    colours = {p: plant_colour(p, i)[0] for i, p in enumerate(logs)}  # as in the video
     return [
         plant_overlay(out / f"{stem}_plants.png", logs, title),
         trajectories(out / f"{stem}_paths.png", logs, colours, title),
@@ -200,7 +202,7 @@ def add_subcommand(subparsers) -> None:
     p.add_argument(
         "--out", type=arguments.folder, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT}/)"
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    arguments.add_progress_argument(p)
     arguments.add_video_arguments(p, camera="follow")
     p.set_defaults(func=_cli)
 

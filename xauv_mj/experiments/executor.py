@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from xauv_mj.experiments import cache, progress, signals
-from xauv_mj.experiments.episode import Episode
+from xauv_mj.experiments.episode import Episode, from_dict
 from xauv_mj.experiments.files import ensure_writable_dir
 from xauv_mj.experiments.logs import EpisodeLog
 from xauv_mj.experiments.measures import Measure
@@ -155,17 +155,21 @@ class Store:
     def key(self, episode: Episode) -> str:
         return f"{episode.key}|{'log' if self.measure is None else self.measure.name}"
 
-    def load(self, episode: Episode) -> Any:
-        """The stored, valid result of ``episode``, or None (with a warning line if a bad one is there)."""
+    def load(self, episode: Episode, *, warn: bool = True) -> Any:
+        """The stored, valid result of ``episode``, or None (with a warning line naming a bad file
+        there, unless ``warn`` is False: the next load will say it)."""
         path = self.path(episode)
         if not path.exists():
             return None
         try:
             if self.measure is None:
                 return cache.load_log(path, self.key(episode), self.version)
-            return cache.load_json(path, self.key(episode), self.version, self.measure.check)
+            value = cache.load_json(path, self.key(episode), self.version, self.measure.check)
+            _check_names(path, value, episode)
+            return value
         except cache.CacheEntryError as e:
-            cache.warn_recompute(e)
+            if warn:
+                cache.warn_recompute(e)
             return None
 
     def save(self, episode: Episode, value: Any) -> Path:
@@ -177,6 +181,25 @@ class Store:
             cache.save_json(path, self.key(episode), self.version, value)
         self.partial_path(episode).unlink(missing_ok=True)
         return path
+
+
+def _check_names(path: Path, value: Any, episode: Episode) -> None:
+    """CacheEntryError unless a stored row's own fields name ``episode`` (a row edited by hand
+    or copied from another episode's file is not its result)."""
+    if not isinstance(value, dict):
+        return
+    expected = dict(name=episode.name, plant=episode.plant, task=episode.task, policy=episode.policy)
+    expected["seed"] = episode.seed
+    for key, want in expected.items():
+        if key in value and value[key] != want:
+            raise cache.CacheEntryError(f"{path} holds {key} {value[key]!r}, not this episode's {want!r}")
+    if "episode" in value:
+        try:
+            stored = from_dict(value["episode"])
+        except ValueError as e:
+            raise cache.CacheEntryError(f"{path}: {e}") from None
+        if stored != episode:
+            raise cache.CacheEntryError(f"{path} describes {stored!r}, not {episode!r}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -10,6 +10,13 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+OUTPUT_ROOT = "renders"  # every command's results go under this folder by default (--out elsewhere)
+
+
+def default_output(command: str = "") -> str:
+    """The default output folder of ``command`` (``renders/<command>``; ``renders`` for none)."""
+    return f"{OUTPUT_ROOT}/{command}" if command else OUTPUT_ROOT
+
 
 def temporary_sibling(path: str | os.PathLike) -> Path:
     """A new, empty file beside ``path`` with a name no other writer gets; it keeps ``path``'s suffix

@@ -17,7 +17,8 @@ from xauv_mj.experiments.files import atomic_path
 from xauv_mj.experiments.mc_summary import failed, group_key
 
 
-def _groups(rows: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
+def groups_of(rows: Sequence[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
+    """The rows by "policy (plant, task)", the figures' groups."""
     out: dict[str, list[Mapping[str, Any]]] = {}
     for r in rows:
         plant, task, policy = group_key(r)
@@ -41,7 +42,8 @@ def _log_axis(axis) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
-def _cdf(out: Path, groups, prefix: str) -> Path:
+def cdf_figure(groups: Mapping[str, Sequence[Mapping[str, Any]]]):
+    """The figure of the AVE error's CDF of each group of rows (failures never reach 1)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for label, members in groups.items():
         ave = np.sort([100.0 * r["AVE"] for r in members if not failed(r)])
@@ -55,10 +57,12 @@ def _cdf(out: Path, groups, prefix: str) -> Path:
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    return _save(fig, out / f"{prefix}error_cdf.png")
+    return fig
 
 
-def _perturbation(out: Path, groups, prefix: str) -> Path:
+def perturbation_figure(groups: Mapping[str, Sequence[Mapping[str, Any]]]):
+    """The figure of each row's MAX error against its largest perturbation: failed episodes
+    marked x, those with no error to plot (diverged) counted in the title."""
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     hidden = 0
     for k, (label, members) in enumerate(groups.items()):
@@ -92,12 +96,15 @@ def _perturbation(out: Path, groups, prefix: str) -> Path:
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
-    return _save(fig, out / f"{prefix}error_vs_perturbation.png")
+    return fig
 
 
 def write_figures(out: Path, rows: Sequence[Mapping[str, Any]], prefix: str = "") -> dict[str, Path]:
     """``prefix``error_cdf.png (the AVE's CDF per group) and ``prefix``error_vs_perturbation.png
     (MAX against the largest perturbation; failed episodes marked x, diverged ones counted) in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    groups = _groups(rows)
-    return {"cdf": _cdf(out, groups, prefix), "perturbation": _perturbation(out, groups, prefix)}
+    groups = groups_of(rows)
+    return {
+        "cdf": _save(cdf_figure(groups), out / f"{prefix}error_cdf.png"),
+        "perturbation": _save(perturbation_figure(groups), out / f"{prefix}error_vs_perturbation.png"),
+    }

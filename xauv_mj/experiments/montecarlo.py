@@ -11,7 +11,6 @@ its seed; it never stops the others. The table and summary are :mod:`xauv_mj.exp
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -21,11 +20,11 @@ import numpy as np
 
 from xauv_mj.experiments import arguments, executor, mc_summary
 from xauv_mj.experiments.episode import Episode, check_seed
-from xauv_mj.experiments.files import ensure_writable_dir
+from xauv_mj.experiments.files import default_output, ensure_writable_dir
 from xauv_mj.experiments.measures import SUMMARY
 
 EPISODE_DIR = "episodes"
-DEFAULT_OUT = "renders/montecarlo"
+DEFAULT_OUT = default_output("montecarlo")
 
 
 def check_count(n, name: str = "--n (the number of episodes)") -> int:
@@ -112,9 +111,10 @@ def run(
 
 
 def stored(out: str | Path, episodes: Sequence[Episode]) -> int:
-    """How many of ``episodes`` have a valid row in ``out`` already."""
+    """How many of ``episodes`` have a valid row in ``out`` already (a bad one is named when the
+    run reads it back)."""
     store = executor.Store(Path(out) / EPISODE_DIR, SUMMARY)
-    return sum(store.load(e) is not None for e in episodes)
+    return sum(store.load(e, warn=False) is not None for e in episodes)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -127,7 +127,6 @@ def add_subcommand(subparsers) -> None:
     p.add_argument("task", help="task name (see `xauv list`)")
     p.add_argument("--n", type=int, required=True, help="episodes (seeds) per plant and policy, >= 1")
     arguments.add_episode_arguments(p, many=True)
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument(
         "--out",
         type=arguments.folder,
@@ -171,7 +170,11 @@ def _cli(args) -> int:
 
     start = time.perf_counter()
     kwargs = dict(
-        jobs=args.jobs, backend=args.backend, scheduler=args.scheduler, on_row=failures, progress=True
+        jobs=args.jobs,
+        backend=args.backend,
+        scheduler=args.scheduler,
+        on_row=failures,
+        progress=not args.no_progress,
     )
     rows = run(episodes, out, **kwargs)
     wall = time.perf_counter() - start

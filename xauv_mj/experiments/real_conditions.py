@@ -13,7 +13,6 @@ controller's advantage survives and what breaks first. ``xauv conditions`` is a 
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -33,11 +32,11 @@ from xauv_mj.experiments.conditions import (
     Sweep,
 )
 from xauv_mj.experiments.episode import Episode, from_dict
-from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
+from xauv_mj.experiments.files import atomic_write_text, default_output, ensure_writable_dir
 from xauv_mj.experiments.measures import SUMMARY, Measure
 from xauv_mj.vehicle.fin_stall import FinStall
 
-DEFAULT_OUT = "renders/conditions"
+DEFAULT_OUT = default_output("conditions")
 FIGURES = "figures"  # the report's figures, <condition folder>_error_cdf.png and the like
 
 
@@ -84,9 +83,10 @@ def run_conditions(
     duration: float | None = None,
     conditions: Sequence[Condition] = CONDITIONS,
     policies: Sequence[str] | None = None,
+    progress: bool = False,
 ) -> dict[str, list[dict[str, Any]]]:
     """The Monte Carlo rows of every condition (resuming what ``out`` already holds); ``policies``
-    replaces each condition's own (Condition.policies)."""
+    replaces each condition's own (Condition.policies); ``progress`` as in montecarlo.run."""
     from xauv_mj.experiments.mc_figures import write_figures
 
     out = ensure_writable_dir(out)
@@ -94,7 +94,9 @@ def run_conditions(
     for c in conditions:
         episodes = _plan(c, n, duration, policies)
         start = time.perf_counter()
-        rows = montecarlo.run(episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler)
+        rows = montecarlo.run(
+            episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress
+        )
         mc_summary.write_outputs(out / c.folder, rows)
         write_figures(out / FIGURES, rows, prefix=f"{c.folder}_")
         print(f"{c.name}: {len(rows)} episodes ({time.perf_counter() - start:.0f} s)", flush=True)
@@ -390,7 +392,6 @@ def add_subcommand(subparsers) -> None:
         default=10,
         help="episodes per sweep level and policy (default 10; 0: no sweeps)",
     )
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel episodes (default: CPUs)")
     p.add_argument(
         "--out",
         type=arguments.folder,
@@ -422,6 +423,7 @@ def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[di
         scheduler=args.scheduler,
         duration=args.duration,
         conditions=conditions,
+        progress=not args.no_progress,
     )
 
 

@@ -1,7 +1,9 @@
-"""Stop signals around what must complete: a result being written, and the workers of a pool.
+"""Stop signals: how a run stops, what must complete first, and the workers of a pool.
 
 A run is stopped by SIGINT (Ctrl-C), SIGTERM (``timeout``, a batch scheduler) or SIGHUP (a closed
-terminal). :func:`held` holds them back while a finished result or a partial log is written: a
+terminal). Within :func:`stopping` (the CLI's commands) each raises :class:`Stopped` once, and
+the signals that follow while the run cleans up are ignored, so a stop never ends in a
+traceback of the cleanup. :func:`held` holds them back while a finished result or a partial log is written: a
 signal that arrives meanwhile is delivered when the file is complete, so the file is never lost
 half-way and the run still stops. :func:`worker_started` makes a pool's worker process leave
 Ctrl-C to its parent (which stops the pool) and end by itself within a second of its parent's
@@ -19,6 +21,37 @@ from collections.abc import Iterator
 
 STOP_SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
 PARENT_POLL = 0.5  # s, how often a worker looks whether its parent is still alive
+
+
+class Stopped(KeyboardInterrupt):
+    """A stop signal (SIGINT, SIGTERM or SIGHUP), raised in the main thread like Ctrl-C's
+    KeyboardInterrupt; ``signum`` says which."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def stopping() -> Iterator[None]:
+    """For the block, the first stop signal raises :class:`Stopped` and later ones are ignored
+    (the run is already stopping: its cleanup must not be cut short); the handlers found are
+    restored after. Only the main thread can set handlers; elsewhere the block runs unchanged."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        for s in STOP_SIGNALS:
+            signal.signal(s, signal.SIG_IGN)
+        raise Stopped(signum)
+
+    previous = {s: signal.signal(s, stop) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 @contextlib.contextmanager

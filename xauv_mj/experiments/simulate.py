@@ -28,6 +28,7 @@ import numpy as np
 
 from xauv_mj import tasks
 from xauv_mj.errors import DivergenceError
+from xauv_mj.experiments import progress as bars
 from xauv_mj.experiments import signals
 from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.logs import EpisodeLog, EpisodeRecorder, episode_rows
@@ -241,11 +242,7 @@ def _logged(env, policy, info, video, progress, on_partial) -> EpisodeLog:
     recording = _open_video(env, info, *video) if video is not None else None
     progress = progress or None  # False: no bar
     if progress is True:
-        from tqdm import tqdm
-
-        progress = tqdm(
-            total=planned_steps(env) - 1, desc=info["name"], unit="step", leave=False, dynamic_ncols=True
-        )
+        progress = bars.bar(planned_steps(env) - 1, info["name"], "step")
     try:
         hook = recording.on_step if recording is not None else None
         log = run_episode(env, policy, recorder=recorder, on_step=hook, progress=progress)

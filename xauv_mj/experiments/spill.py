@@ -62,8 +62,9 @@ class SpilledColumns(Mapping[str, np.ndarray]):
     def __len__(self) -> int:
         return len(self.shapes)
 
-    def chunks(self, names: Sequence[str], rows: int = CHUNK_ROWS) -> Iterator[dict[str, np.ndarray]]:
-        """The columns ``names``, ``rows`` rows at a time."""
+    def chunks(self, names: Sequence[str], rows: int | None = None) -> Iterator[dict[str, np.ndarray]]:
+        """The columns ``names``, ``rows`` (default :data:`CHUNK_ROWS`) rows at a time."""
+        rows = CHUNK_ROWS if rows is None else rows
         for start in range(0, self.n, rows):
             count = min(rows, self.n - start)
             yield {

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 from xauv_mj.experiments import executor
 from xauv_mj.experiments.cache import code_version
-from xauv_mj.experiments.files import atomic_write_text, ensure_writable_dir
+from xauv_mj.experiments.files import atomic_write_text, default_output, ensure_writable_dir
 from xauv_mj.experiments.reproduction import defaults, faults
 from xauv_mj.experiments.reproduction.claims import claims
 from xauv_mj.experiments.reproduction.report import write_report
@@ -33,7 +33,7 @@ from xauv_mj.experiments.reproduction.scenarios import (
     with_horizontal,
 )
 
-DEFAULT_OUT = "renders/reproduction"
+DEFAULT_OUT = default_output("reproduction")
 SIX_DOF = "mujoco-6dof"
 
 

@@ -28,7 +28,6 @@ from xauv_mj.tasks.scenarios import Scenario
 Log = Mapping[str, np.ndarray]
 
 CONTROLLER_COLOURS = {"proposed": "#d62728", "pid": "#1f77b4", "smc": "#2ca02c"}
-PLANT_COLOURS = {plant: rgb for plant, (rgb, _) in palette.PLANT_COLOURS.items()}  # as the videos
 PLANT_LABELS = {"paper": "paper ODE", "mujoco": "MuJoCo planar", "mujoco-6dof": "MuJoCo 6-DOF"}
 CASE_COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 FIN_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
@@ -233,8 +232,8 @@ def tradeoff(
 def plant_overlay(path: str | os.PathLike, logs: Mapping[str, Log], title: str) -> str:
     """One scenario on every plant: error, pitch, fins' mean, and the 6-DOF lateral motion."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 6))
-    for plant, log in logs.items():
-        c = PLANT_COLOURS[plant]
+    for i, (plant, log) in enumerate(logs.items()):
+        c = palette.plant_colour(plant, i)[0]  # as in the videos
         lab = PLANT_LABELS[plant]
         axes[0, 0].plot(log["t"], log["error"], color=c, label=lab, linewidth=1.1)
         axes[0, 1].plot(log["t"], np.degrees(log["theta"]), color=c, label=lab, linewidth=1.1)
