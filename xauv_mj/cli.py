@@ -28,7 +28,7 @@ from pathlib import Path
 from xauv_mj import tasks
 from xauv_mj.control import registry
 from xauv_mj.errors import DivergenceError
-from xauv_mj.experiments import arguments, compare, executor, signals
+from xauv_mj.experiments import arguments, compare, executor, progress, signals
 from xauv_mj.experiments.episode import Episode
 from xauv_mj.experiments.files import atomic_write_text, default_output
 from xauv_mj.tasks.scenarios import STEADY_STATE_START
@@ -192,7 +192,7 @@ def _write_rows(path: Path, rows: Sequence[dict]) -> None:
 
 
 def _say_partial(path) -> None:
-    print(f"xauv: the episode in progress is kept in {path}", file=sys.stderr)
+    progress.say(f"xauv: the episode in progress is kept in {path}")
 
 
 def _cmd_run(args) -> int:
@@ -331,7 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
         except ModuleNotFoundError as e:
             if e.name == module:
                 continue
-            print(f"xauv: warning: the subcommands of {module} are unavailable: {e}", file=sys.stderr)
+            progress.say(f"xauv: warning: the subcommands of {module} are unavailable: {e}")
             continue
         except Exception as e:
             print(
@@ -365,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _interrupted(e: KeyboardInterrupt) -> int:
     """The exit code of a run stopped by ``e`` (128 + its signal), said on stderr."""
     signum = e.signum if isinstance(e, signals.Stopped) else signal.SIGINT
-    print(f"xauv: interrupted ({signal.Signals(signum).name}); finished results are kept", file=sys.stderr)
+    progress.say(f"xauv: interrupted ({signal.Signals(signum).name}); finished results are kept")
     return EXIT_SIGNAL_BASE + signum
 
 
@@ -382,16 +382,16 @@ def _run_command(args) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
     except DivergenceError as e:
-        print(f"xauv: error: the simulation diverged: {e}", file=sys.stderr)
+        progress.say(f"xauv: error: the simulation diverged: {e}")
         return EXIT_FAILED
     except ValueError as e:
-        print(f"xauv: error: {e}", file=sys.stderr)
+        progress.say(f"xauv: error: {e}")
         return EXIT_USAGE
     except OSError as e:  # a result file that cannot be written or read: str(e) names the path
-        print(f"xauv: error: {e}", file=sys.stderr)
+        progress.say(f"xauv: error: {e}")
         return EXIT_FAILED
     except Exception as e:
-        print(f"xauv: error: {type(e).__name__}: {e}", file=sys.stderr)
+        progress.say(f"xauv: error: {type(e).__name__}: {e}")
         return EXIT_FAILED
 
 

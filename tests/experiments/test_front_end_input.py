@@ -64,7 +64,7 @@ def test_report_only_runs_no_episode_and_names_a_missing_folder(tmp_path, capsys
     missing.mkdir()
     assert cli.main(["conditions", "--report-only", "--n-sweep", "0", "--out", str(missing)]) == 0
     report = (missing / "REPORT.md").read_text()
-    assert "0 episodes" in report and "read back: --report-only" in report
+    assert "0 episodes of the report" in report and "0 of them run by this command" in report
 
 
 def test_trim_of_the_healthy_vehicle_says_no_stuck_fin(capsys):

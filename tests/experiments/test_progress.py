@@ -88,3 +88,16 @@ def test_a_real_local_cluster_is_waited_for_until_its_worker_starts(capsys):
         assert len(client.scheduler_info()["workers"]) == 1
     err = capsys.readouterr().err
     assert err.count("xauv: waiting for a Dask worker at the local cluster\n") >= 2  # 1 s in 0.25 s waits
+
+
+def test_a_message_erases_what_a_bar_left_on_a_terminal_only():
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    terminal, file = Terminal("episodes:  40%|####  "), io.StringIO()
+    terminal.seek(0, io.SEEK_END)
+    progress.say("xauv: interrupted (SIGINT)", terminal)
+    progress.say("xauv: interrupted (SIGINT)", file)
+    assert terminal.getvalue().endswith("  \r\x1b[Kxauv: interrupted (SIGINT)\n")
+    assert file.getvalue() == "xauv: interrupted (SIGINT)\n"  # a log file gets no control codes

@@ -109,8 +109,10 @@ def test_the_stop_message_starts_a_line_of_its_own_after_the_bar(tmp_path):
     os.close(leader)
     out = text.decode()
     before = out[: out.index("xauv: ")]
-    # What the line holds before the message is blank: the bar was cleared, not written over.
-    assert before.replace("\r\n", "\n").rsplit("\n", 1)[-1].rsplit("\r", 1)[-1].strip() == ""
+    # What the line holds before the message is blank: the bar was cleared (or the line erased,
+    # ECMA-48's EL, if the signal cut the bar short as it was drawn), not written over.
+    line = before.replace("\r\n", "\n").rsplit("\n", 1)[-1].rsplit("\r", 1)[-1]
+    assert line.replace("\x1b[K", "").strip() == ""
 
 
 # ------------------------------------------------------------------------------------------------

@@ -171,7 +171,17 @@ def test_view_shows_the_time_the_error_and_the_policy_flown():
             super().__init__(model)
             self.texts = []
 
+            self.locked = False
+
+        @contextlib.contextmanager
+        def lock(self):
+            self.locked = True
+            yield
+            self.locked = False
+
         def set_texts(self, texts):  # mujoco.viewer.Handle.set_texts: (font, gridpos, left, right)
+            # The real one takes the viewer's lock itself: called under it, it never returns.
+            assert not self.locked, "set_texts under the viewer's lock deadlocks"
             self.texts.append(texts)
 
     handles = []

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from typing import Any
 
 from xauv_mj.sensors.presets import IDEAL, REALISTIC, scaled_noise
@@ -39,7 +40,7 @@ class Condition:
 
     @property
     def folder(self) -> str:
-        return "".join(c if c.isalnum() else "_" for c in self.name.lower()).strip("_")
+        return re.sub(r"[^a-z0-9]+", "_", self.name.lower()).strip("_")  # "all (20 %, ...)": all_20_...
 
 
 # Every condition starts from the seeded random start (depth +-2 m, pitch +-10 deg, surge 0-1 m/s),

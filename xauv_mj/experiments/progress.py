@@ -11,6 +11,15 @@ import sys
 import time
 
 LINE_SECONDS = 10.0  # s between two progress lines off a terminal
+ERASE_LINE = "\r\x1b[K"  # back to the line's start, then erase it (ECMA-48 EL): what a bar left
+
+
+def say(text: str, stream=None) -> None:
+    """``text`` on a line of its own on stderr (or ``stream``); on a terminal the line a bar left,
+    closed or cut short by a signal as it was drawn, is erased first."""
+    stream = sys.stderr if stream is None else stream
+    stream.write((ERASE_LINE if stream.isatty() else "") + text + "\n")
+    stream.flush()
 
 
 class Lines:
@@ -38,11 +47,6 @@ class Lines:
     def close(self) -> None:
         if self.n:
             self._write(time.monotonic())
-
-    def write(self, text: str) -> None:
-        """A message on a line of its own."""
-        self.stream.write(text + "\n")
-        self.stream.flush()
 
 
 def bar(total: int, desc: str, unit: str):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -84,9 +84,11 @@ def run_conditions(
     conditions: Sequence[Condition] = CONDITIONS,
     policies: Sequence[str] | None = None,
     progress: bool = False,
+    on_row: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
     """The Monte Carlo rows of every condition (resuming what ``out`` already holds); ``policies``
-    replaces each condition's own (Condition.policies); ``progress`` as in montecarlo.run."""
+    replaces each condition's own (Condition.policies); ``progress`` and ``on_row`` (each row
+    run, not read back) as in montecarlo.run."""
     from xauv_mj.experiments.mc_figures import write_figures
 
     out = ensure_writable_dir(out)
@@ -95,7 +97,13 @@ def run_conditions(
         episodes = _plan(c, n, duration, policies)
         start = time.perf_counter()
         rows = montecarlo.run(
-            episodes, out / c.folder, jobs=jobs, backend=backend, scheduler=scheduler, progress=progress
+            episodes,
+            out / c.folder,
+            jobs=jobs,
+            backend=backend,
+            scheduler=scheduler,
+            progress=progress,
+            on_row=on_row,
         )
         mc_summary.write_outputs(out / c.folder, rows)
         write_figures(out / FIGURES, rows, prefix=f"{c.folder}_")
@@ -411,7 +419,7 @@ def add_subcommand(subparsers) -> None:
     p.set_defaults(func=_cli)
 
 
-def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[dict[str, Any]]]:
+def _results(args, conditions: Sequence[Condition], n: int, ran: list) -> dict[str, list[dict[str, Any]]]:
     """The rows of ``conditions``: run (resuming) or, with --report-only, those already stored."""
     if args.report_only:
         return collect(args.out, n=n, duration=args.duration, conditions=conditions)
@@ -424,10 +432,11 @@ def _results(args, conditions: Sequence[Condition], n: int) -> dict[str, list[di
         duration=args.duration,
         conditions=conditions,
         progress=not args.no_progress,
+        on_row=ran.append,
     )
 
 
-def _header(args, out: Path, results, wall: float) -> str:
+def _header(args, out: Path, results, wall: float, ran: int) -> str:
     """The report's first lines: the command that made it, the code version, the run's size and
     wall time, and its figures."""
     command = f"xauv conditions --n {args.n} --n-sweep {args.n_sweep} --jobs {args.jobs}"
@@ -438,8 +447,12 @@ def _header(args, out: Path, results, wall: float) -> str:
     return (
         "# Real conditions: proposed, its noise-robust variant, SMC and PID over Monte Carlo episodes\n\n"
         f"Made by `{command}` (code version {code_version()}): {episodes} episodes of the report's "
-        f"conditions{' (read back: --report-only)' if args.report_only else ''}, {wall / 60:.1f} min. "
-        "The interpretation is in docs/real_conditions.md.\n\n" + (f"Figures: {links}.\n\n" if links else "")
+        f"conditions, {ran} of them run by this command (the rest read back from its folder), "
+        f"{wall / 60:.1f} min. The planar MuJoCo plant, {args.n} seeds of each policy per condition "
+        f"and {args.n_sweep} per sweep level, {args.duration or 150:g} s episodes; every condition but "
+        "the fault rows starts from the seeded random start, the fault rows run the nominal sinusoid "
+        "with the fault time drawn from the seed. The interpretation is in docs/real_conditions.md.\n\n"
+        + (f"Figures: {links}.\n\n" if links else "")
     )
 
 
@@ -455,12 +468,13 @@ def _cli(args) -> int:
             f"--report-only needs the results of an earlier run in --out, and {str(out)!r} is not a folder"
         )
     start = time.perf_counter()
-    results = _results(args, CONDITIONS, args.n)
+    ran: list[dict[str, Any]] = []  # the conditions' rows this command ran (the rest were read back)
+    results = _results(args, CONDITIONS, args.n, ran)
     parts = [report_markdown(results), failed_markdown(results), buoyancy_markdown(results)]
     if args.n_sweep:
-        parts.append(sweeps_markdown({**results, **_results(args, SWEEP_CONDITIONS, args.n_sweep)}))
+        parts.append(sweeps_markdown({**results, **_results(args, SWEEP_CONDITIONS, args.n_sweep, [])}))
     stall = stall_study(out, jobs=args.jobs, run=not args.report_only)
-    head = _header(args, out, results, time.perf_counter() - start)
+    head = _header(args, out, results, time.perf_counter() - start, len(ran))
     text = head + "\n".join(p for p in parts if p) + "\n" + stall_markdown(stall)
     path = atomic_write_text(out / "REPORT.md", text)
     print(text)

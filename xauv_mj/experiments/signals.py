@@ -33,25 +33,33 @@ class Stopped(KeyboardInterrupt):
 
 
 @contextlib.contextmanager
+def _handling(handler) -> Iterator[bool]:
+    """For the block, ``handler`` handles the stop signals (True is yielded), the handlers found
+    restored after; outside the main thread, which alone can set them, nothing changes (False)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield False
+        return
+    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield True
+    finally:
+        for s, found in previous.items():
+            signal.signal(s, found)
+
+
+@contextlib.contextmanager
 def stopping() -> Iterator[None]:
     """For the block, the first stop signal raises :class:`Stopped` and later ones are ignored
     (the run is already stopping: its cleanup must not be cut short); the handlers found are
-    restored after. Only the main thread can set handlers; elsewhere the block runs unchanged."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
+    restored after (in the main thread; elsewhere the block runs unchanged)."""
 
     def stop(signum, frame):
         for s in STOP_SIGNALS:
             signal.signal(s, signal.SIG_IGN)
         raise Stopped(signum)
 
-    previous = {s: signal.signal(s, stop) for s in STOP_SIGNALS}
-    try:
+    with _handling(stop):
         yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
 
 
 @contextlib.contextmanager
@@ -60,20 +68,11 @@ def held() -> Iterator[None]:
     (or was pending as the block began) is raised again, to the handler it would have met, when
     the block ends; a second one is the same request. Only the main thread handles signals; in
     another the block runs as it is."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
     caught: list[int] = []
-
-    def record(signum, frame) -> None:
-        caught.append(signum)
-
-    previous = {s: signal.signal(s, record) for s in STOP_SIGNALS}
     try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+        with _handling(lambda signum, frame: caught.append(signum)):
+            yield
+    finally:  # the handlers found are back: the signal meets the one it would have met
         if caught:
             signal.raise_signal(caught[0])
 

@@ -138,7 +138,7 @@ def view(episode: Episode, *, speed: float = 1.0, launch: Callable | None = None
                 timestep = env.step(action)
                 pose()
                 draw_path(handle.user_scn, _path_points(env.task.trajectory, env.physics.time()))
-                _show_text(handle, env, policy)
+            _show_text(handle, env, policy)  # outside the lock: set_texts takes it itself
             handle.sync()
             steps += 1
             ahead = env.physics.time() / speed - (time.monotonic() - start)
