@@ -181,7 +181,7 @@ def test_sigterm_stops_the_monte_carlo_at_once_keeping_every_finished_row(tmp_pa
 def test_timeout_stops_the_monte_carlo_without_a_traceback(tmp_path):
     # `timeout` signals the whole process group: the workers get SIGTERM as the parent does.
     command = [sys.executable, "-m", "xauv_mj.cli", "montecarlo", "uncertain", "--n", "60", "--jobs", "2"]
-    for delay in ("4", "6"):  # 60 episodes of 100 s take a minute here: each run is stopped midway
+    for delay in ("5", "8"):  # 60 episodes of 100 s take a minute here: each run is stopped midway
         out = tmp_path / f"mc{delay}"
         done = subprocess.run(
             ["timeout", delay, *command, "--plant", "paper", "--duration", "100", "--out", str(out)],
