@@ -187,8 +187,9 @@ def test_timeout_stops_the_monte_carlo_without_a_traceback(tmp_path):
             ["timeout", delay, *command, "--plant", "paper", "--duration", "100", "--out", str(out)],
             capture_output=True, text=True, cwd=tmp_path, timeout=120,
         )  # fmt: skip
-        assert done.returncode == 124, done.stderr  # timed out, and the run said so
-        assert "Traceback" not in done.stderr and "interrupted (SIGTERM)" in done.stderr
+        assert done.returncode == 124 and "Traceback" not in done.stderr, done.stderr  # timed out
+        if done.stdout:  # the banner: the run had started when the signal came, and it says so
+            assert "interrupted (SIGTERM)" in done.stderr, done.stderr
 
 
 def test_a_monte_carlo_stopped_at_random_times_resumes_each_episode_once(tmp_path):
@@ -199,16 +200,16 @@ def test_a_monte_carlo_stopped_at_random_times_resumes_each_episode_once(tmp_pat
     rng = random.Random(20261224)
     stamps: dict[str, int] = {}
     stops = 0
-    for _ in range(20):  # 60 episodes of 100 s take 15 s here: five or so stops before it completes
+    for _ in range(30):  # 60 episodes of 100 s take 15 s here: eight or so stops before it completes
         proc = _montecarlo(
-            out, n, "--duration", "100", stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+            out, n, "--duration", "100", stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
-        try:
-            _, err = proc.communicate(timeout=rng.uniform(2.5, 6.0))
-        except subprocess.TimeoutExpired:
+        proc.stdout.readline()  # the banner: the run has started (its handlers are in place)
+        time.sleep(rng.uniform(0.5, 4.0))
+        if proc.poll() is None:
             proc.send_signal(signal.SIGTERM)
-            _, err = proc.communicate(timeout=60)
             stops += 1
+        _, err = proc.communicate(timeout=60)
         assert proc.returncode in (0, 143) and "Traceback" not in err, err
         for path in _rows(out):
             mtime = path.stat().st_mtime_ns
