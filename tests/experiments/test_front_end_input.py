@@ -18,6 +18,7 @@ from xauv_mj.experiments.episode import Episode
             "argument --out: output folder must be a name, got ''",
         ),
         (["conditions", "--n", "1", "--out", ""], "argument --out: output folder must be a name, got ''"),
+        (["reproduce", "--out", ""], "argument --out: output folder must be a name, got ''"),
         (["montecarlo", "nominal", "--n", "2", "--plant", ""], "Plant '' does not exist"),
         (["montecarlo", "nominal", "--n", "2", "--controller", ","], "unknown policy ''"),
         (["trim", "1:10", "--speed", "1e9"], "speed must be at most 10 m/s, got 1000000000.0 m/s"),

@@ -16,7 +16,7 @@ import pathlib
 import time
 from collections.abc import Sequence
 
-from xauv_mj.experiments import executor
+from xauv_mj.experiments import arguments, executor
 from xauv_mj.experiments.cache import code_version
 from xauv_mj.experiments.files import atomic_write_text, default_output, ensure_writable_dir
 from xauv_mj.experiments.reproduction import defaults, faults
@@ -131,7 +131,9 @@ def _meta(out, jobs: int, quick: bool, plants, horizon: float, runs, ran: int, t
 def add_subcommand(subparsers) -> None:
     """``xauv reproduce [--out DIR] [--jobs N] [--quick]``."""
     p = subparsers.add_parser("reproduce", help="reproduce Section 4 on three plants: figures and a report")
-    p.add_argument("--out", default=DEFAULT_OUT, help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--out", type=arguments.folder, default=DEFAULT_OUT, help="output folder (default: %(default)s)"
+    )
     p.add_argument(
         "--jobs",
         type=int,
